@@ -1,0 +1,7 @@
+"""``python -m metamoran`` is the ``metamoran`` command."""
+
+import sys
+
+from .cli.main import main
+
+sys.exit(main())

@@ -1,0 +1,23 @@
+"""``metamoran calibrate``: radar channels, camera intrinsics, radar-camera extrinsics."""
+
+from __future__ import annotations
+
+import click
+
+
+@click.group("calibrate")
+def command() -> None:
+    """Calibrate a rig: radar channels (TI procedure), camera intrinsics, extrinsics.
+
+    Workflow for a new rig: ``calibrate radar`` on a corner-reflector capture at 5 m,
+    ``calibrate camera`` on checkerboard photos, then ``calibrate extrinsics`` on
+    corner reflectors seen by both sensors.
+    """
+
+
+def _register() -> None:
+    # One line per calibration subcommand module (each exposes ``command``).
+    pass
+
+
+_register()
