@@ -111,6 +111,7 @@ class RadarCalibration:
     range_bin: np.ndarray
     peak_value: np.ndarray
     board: str = "mmwcas"
+    n_samples: int | None = None  # ADC samples per chirp of the calibration capture
 
 
 class FrameSource(Protocol):

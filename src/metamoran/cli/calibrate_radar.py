@@ -1,0 +1,93 @@
+"""``metamoran calibrate radar``: TI channel calibration to ``radar_calibration.json``."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import click
+import numpy as np
+
+from ..errors import InputError
+
+
+@click.command("radar")
+@click.argument("source", type=click.Path(exists=True, path_type=Path))
+@click.option(
+    "--out", "out_path", required=True, type=click.Path(dir_okay=False, path_type=Path),
+    help="radar_calibration.json to write.",
+)
+@click.option(
+    "--target-range-m", type=float, default=5.0, show_default=True,
+    help="Corner reflector range; its peak is searched within +/- 2 m.",
+)
+@click.option(
+    "--frame", "frame_index", type=int, default=None,
+    help="0-based frame of a CAPTURE (default: the capture's radar.frame).",
+)
+@click.option(
+    "--sample-rate-hz", type=float, default=None,
+    help="ADC rate of a TI .mat that does not store it (default 8e6, TI's cascade profile).",
+)
+@click.option("--interp", type=int, default=5, show_default=True, help="FFT zero-padding factor.")
+def command(
+    source: Path,
+    out_path: Path,
+    target_range_m: float,
+    frame_index: int | None,
+    sample_rate_hz: float | None,
+    interp: int,
+) -> None:
+    """Estimate the cascade's per-channel frequency/phase calibration.
+
+    SOURCE is a capture directory recorded with a corner reflector at about
+    --target-range-m on boresight (all 12 TX), or TI's calibrateResults*.mat (its peaks
+    are recomputed from Rx_fft).
+    """
+    from ..io.radar_calibration import write_radar_calibration
+    from ..radar.calibration import calibration_from_ti_mat, estimate_calibration
+
+    if source.is_file() and source.suffix.lower() == ".mat":
+        calibration = calibration_from_ti_mat(
+            source, sample_rate_hz=sample_rate_hz, target_range_m=target_range_m, interp=interp
+        )
+    elif source.is_dir():
+        if sample_rate_hz is not None:
+            raise InputError(
+                source, "--sample-rate-hz", expected="only with a .mat file", found=sample_rate_hz
+            )
+        from ..io.capture import load_capture  # the capture reader pulls in the MMWCAS reader
+
+        capture = load_capture(source)
+        index = capture.frame_index if frame_index is None else frame_index
+        if not 0 <= index < capture.frames.n_frames:
+            raise InputError(
+                source, "--frame", expected=f"0..{capture.frames.n_frames - 1}", found=index
+            )
+        calibration = estimate_calibration(
+            capture.frames.frame(index), capture.config,
+            target_range_m=target_range_m, interp=interp,
+        )
+    else:
+        raise InputError(source, "calibration source", expected="capture directory or .mat",
+                         found="other file")
+    write_radar_calibration(out_path, calibration)
+    click.echo(_summary(calibration, out_path))
+
+
+def _summary(calibration, out_path: Path) -> str:
+    from ..constants import SPEED_OF_LIGHT_M_PER_S
+
+    ref_tx, ref_rx = calibration.reference
+    ref_bin = int(calibration.range_bin[ref_tx, ref_rx])
+    n_bins = calibration.interp * (calibration.n_samples or 0)
+    metres_per_bin = (
+        SPEED_OF_LIGHT_M_PER_S * calibration.sample_rate_hz
+        / (2 * abs(calibration.slope_hz_per_s) * n_bins) if n_bins else float("nan")
+    )
+    offsets = calibration.range_bin - ref_bin
+    phase_deg = np.degrees(np.angle(calibration.peak_value / calibration.peak_value[ref_tx, ref_rx]))
+    return (
+        f"wrote {out_path}: reference TX{ref_tx + 1}/RX{ref_rx + 1} peak bin {ref_bin} "
+        f"({ref_bin * metres_per_bin:.3f} m); bin offsets {offsets.min()}..{offsets.max()}; "
+        f"phase offsets {phase_deg.min():.1f}..{phase_deg.max():.1f} deg"
+    )

@@ -1,0 +1,535 @@
+"""Moving objects to 320 m: Doppler detection with TDM-MIMO ambiguity resolution.
+
+Static clutter (buildings, poles, parked cars) has zero radial velocity. Removing the
+mean over the loops of a frame deletes it exactly, after which a 2-D range-Doppler
+CFAR finds moving reflectors far weaker than the clutter (paper Sec. 4.3, "moving
+objects", and Sec. 8.2, "Extremely Long Ranges": a car to 305 m, a stop sign to 298 m
+and a person to 229 m, about 20 dB below the static clutter).
+
+With 12 TDM chirps per loop the Doppler sampling period is the loop period and the
+unambiguous radial velocity is only ``lambda / (4 T_loop)`` (about 1.35 m/s for
+``PRESETS["range-320m"]``): every real car aliases. The true velocity is
+``v = v_measured + 2 m v_max`` for an unknown integer ``m``. The TDM phase that a target
+adds between the TX slots of one loop, ``4 pi v slot T_chirp / lambda``, depends on
+``m`` (by ``2 pi m slot / n_slots``), so a wrong ``m`` leaves a phase error that
+differs between TX. Virtual channels at the *same* position but fed by *different*
+TX must have equal phase once the correction is right (REFERENCE.md §1: "Duplicated
+positions can be used for Doppler-induced phase correction"). :func:`detect_moving`
+tests every ``m`` and keeps the one with the most coherent duplicates, then corrects
+the phases and estimates azimuth and elevation.
+
+References
+----------
+Paper Sec. 4.3 (Doppler processing of moving objects, camera cueing) and Sec. 8.2.
+TI, "MIMO Radar" (SWRA554), Sec. 3.2: TDM-MIMO Doppler-induced phase and its
+compensation before angle estimation.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from scipy import fft as sp_fft
+from scipy import ndimage
+
+from ..radar.array import AntennaArray
+from ..radar.config import RadarConfig
+
+__all__ = [
+    "MovingDetection",
+    "detect_moving",
+    "CAMERA_USEFUL_RANGE_M",
+    "pan_tilt_rad",
+    "moving_to_json",
+]
+
+CAMERA_USEFUL_RANGE_M = 80.0
+"""Range beyond which the camera's vision priors are not trusted, metres.
+
+Source: REFERENCE.md §3: the metric monocular depth models (AdaBins, Depth Anything V2
+outdoor) are trained to 80 m and no public model reports error beyond 80 m; objects
+detected farther out get a pan/tilt cue for a zoom camera instead (paper Sec. 4.3).
+"""
+
+
+@dataclass(frozen=True)
+class MovingDetection:
+    """One moving reflector found by :func:`detect_moving`.
+
+    Attributes
+    ----------
+    range_m : float
+        Range from the radar origin (sub-bin interpolated, corrected for the
+        range-Doppler coupling of the beat frequency).
+    azimuth_rad, elevation_rad : float
+        Direction in the radar frame (azimuth = atan2(x, y), positive right).
+    velocity_mps : float
+        Radial velocity after Doppler-ambiguity resolution (positive moving away).
+    snr_db : float
+        Signal-to-noise ratio after range, Doppler and angle processing (coherent over
+        all virtual channels), against the CFAR noise estimate.
+    """
+
+    range_m: float
+    azimuth_rad: float
+    elevation_rad: float
+    velocity_mps: float
+    snr_db: float
+
+    @property
+    def position_m(self) -> np.ndarray:
+        """(3,) position in the radar frame."""
+        return _direction(self.azimuth_rad, self.elevation_rad) * self.range_m
+
+
+def detect_moving(
+    cube: np.ndarray,
+    config: RadarConfig,
+    array: AntennaArray,
+    *,
+    threshold_db: float = 5.0,
+    guard_cells: tuple[int, int] = (2, 2),
+    training_cells: tuple[int, int] = (4, 8),
+    min_range_m: float = 1.0,
+    zero_doppler_guard_bins: int = 1,
+    max_detections: int = 32,
+    resolve_ambiguity: bool = True,
+    azimuth_oversample: int = 8,
+) -> list[MovingDetection]:
+    """Detect moving reflectors in one frame and estimate their range, angle and speed.
+
+    Parameters
+    ----------
+    cube : ndarray, complex, shape (loops, tx, rx, samples)
+        One frame, TX in TX-id order (``Capture.radar_cube()``).
+    config : RadarConfig
+        Chirp and TDM schedule of the frame.
+    array : AntennaArray
+        Antenna positions (TX-id and RX device order, as the cube).
+    threshold_db : float
+        CA-CFAR threshold over the local noise estimate of the range-Doppler map,
+        which integrates the power of all ``tx * rx`` channels non-coherently. The
+        sum of 192 noise powers fluctuates by about 0.3 dB, so 4 dB keeps false alarms
+        rare while letting per-channel SNR near -4 dB through.
+    guard_cells, training_cells : tuple of int
+        CFAR guard and training half-widths in (Doppler, range) bins.
+    min_range_m : float
+        Detections nearer than this are dropped (DC leakage, TX-RX coupling).
+    zero_doppler_guard_bins : int
+        Doppler bins either side of zero velocity left out of detection: what remains
+        there after static-clutter removal is clutter residue, not motion.
+    max_detections : int
+        At most this many detections, strongest first.
+    resolve_ambiguity : bool
+        Resolve the Doppler aliasing integer from the duplicated virtual positions
+        (default). ``False`` keeps the measured (aliased) velocity, i.e. ``m = 0``.
+    azimuth_oversample : int
+        Zero-padding factor of the azimuth FFT over the virtual ULA before the
+        parabolic refinement.
+
+    Returns
+    -------
+    list of MovingDetection
+        Strongest first.
+
+    Notes
+    -----
+    Steps, each a private helper: Hann-windowed range FFT; static-clutter removal (the
+    mean over loops, which removes exactly what does not change within the frame);
+    Hann-windowed Doppler FFT; non-coherent sum over channels; 2-D CA-CFAR (Doppler
+    wraps around); local maxima with parabolic sub-bin interpolation on the log
+    power; per detection, the aliasing integer from duplicate-position coherence, the
+    TDM phase correction ``exp(-j 4 pi v slot(tx) T_chirp / lambda)`` and FFT
+    beamforming over the azimuth ULA followed by an elevation search over all
+    channels. The range is corrected for the Doppler shift of the beat frequency,
+    ``R = c (f_beat - 2 v / lambda) / (2 S)``, i.e. ``R_measured - v f0 / S``.
+
+    References
+    ----------
+    Paper Sec. 4.3 and Sec. 8.2; REFERENCE.md §1 (duplicated virtual positions).
+    """
+    cube = _check_cube(cube, config, array)
+    profiles = _range_fft(cube)
+    moving = _remove_static_clutter(profiles)
+    spectrum = _doppler_fft(moving)
+    power_map = _beam_max_power(spectrum, config, array)  # (doppler, range)
+    noise_map = _ca_cfar_noise(power_map, guard_cells=guard_cells, training_cells=training_cells)
+    hits = power_map > noise_map * 10.0 ** (threshold_db / 10.0)
+    hits &= _allowed_cells(power_map.shape, config, min_range_m, zero_doppler_guard_bins)
+    peaks = _local_peaks(power_map, hits)[:max_detections]
+    noise_floor = _channel_noise_power(spectrum)
+    detections = []
+    for doppler_bin, range_bin in peaks:
+        channels = spectrum[doppler_bin, :, :, range_bin]
+        noise_per_channel = noise_floor[range_bin]
+        detections.append(
+            _measure_detection(
+                channels,
+                power_map,
+                (doppler_bin, range_bin),
+                noise_per_channel,
+                config,
+                array,
+                resolve_ambiguity=resolve_ambiguity,
+                azimuth_oversample=azimuth_oversample,
+            )
+        )
+    detections.sort(key=lambda det: -det.snr_db)
+    return detections
+
+
+# --- step helpers -----------------------------------------------------------------------
+
+
+def _check_cube(cube: np.ndarray, config: RadarConfig, array: AntennaArray) -> np.ndarray:
+    cube = np.asarray(cube)
+    expected = (config.n_loops, array.n_tx, array.n_rx, config.n_samples)
+    if cube.ndim != 4 or cube.shape != expected:
+        raise ValueError(f"radar cube shape: expected {expected}, found {cube.shape}")
+    if len(config.tx_order) != array.n_tx:
+        raise ValueError(
+            f"tx_order has {len(config.tx_order)} slots for {array.n_tx} TX "
+            "(one chirp per TX per loop expected)"
+        )
+    return cube.astype(np.complex64, copy=False)
+
+
+def _range_fft(cube: np.ndarray) -> np.ndarray:
+    """Hann-windowed FFT over fast time: (loops, tx, rx, range bins)."""
+    window = np.hanning(cube.shape[-1]).astype(np.float32)
+    return sp_fft.fft(cube * window, axis=-1)
+
+
+def _remove_static_clutter(profiles: np.ndarray) -> np.ndarray:
+    """Subtract the mean over loops (slow time): zero-velocity returns vanish."""
+    return profiles - profiles.mean(axis=0, keepdims=True)
+
+
+def _doppler_fft(profiles: np.ndarray) -> np.ndarray:
+    """Hann-windowed, centred FFT over loops: (doppler, tx, rx, range)."""
+    window = np.hanning(profiles.shape[0]).astype(np.float32)[:, None, None, None]
+    return sp_fft.fftshift(sp_fft.fft(profiles * window, axis=0), axes=0)
+
+
+def _beam_max_power(spectrum: np.ndarray, config: RadarConfig, array: AntennaArray) -> np.ndarray:
+    """Coherent detection statistic: max over aliasing integers and azimuth beams.
+
+    For each Doppler bin and each aliasing integer ``m`` the TDM phase is corrected,
+    the elevation-0 channels are placed at their virtual positions, those that share
+    a position summed (duplicates add coherently only under the right ``m``), and an
+    FFT over the uniform array forms azimuth beams. The map holds, per (Doppler,
+    range) cell, the largest beam power over ``m`` and azimuth. This equals
+    beamforming every cell with all elevation-0 channels for every ``m`` and keeping
+    the best, done with one FFT per ``m``; it is coherent over 144 channels, where a
+    sum of channel powers gains only about their square root.
+    """
+    grid = array.virtual_grid_index
+    tx_rows = [t for t in range(array.n_tx) if np.all(grid[t, :, 1] == 0)]
+    positions = grid[..., 0] - min(grid[t, :, 0].min() for t in tx_rows)
+    n_fft = int(2 ** math.ceil(math.log2(positions[tx_rows].max() + 1)))
+    n_doppler, _, _, n_range = spectrum.shape
+    measured_mps = (np.arange(n_doppler) - n_doppler // 2) * config.velocity_resolution_mps
+    channels = np.ascontiguousarray(np.moveaxis(spectrum[:, tx_rows], 0, 2))  # (tx, rx, d, r)
+    n_slots = len(config.tx_order)
+    best = np.zeros((n_doppler, n_range), dtype=np.float32)
+    ula = np.zeros((n_fft, n_doppler, n_range), dtype=np.complex64)
+    for alias in range(-(n_slots // 2), n_slots - n_slots // 2):
+        velocity = measured_mps + 2 * alias * config.max_velocity_mps
+        correction = np.stack([_tdm_correction(v, config) for v in velocity]).astype(np.complex64)
+        ula[:] = 0
+        for row, t in enumerate(tx_rows):
+            weight = correction[:, t][:, None]
+            for r in range(array.n_rx):
+                ula[positions[t, r]] += channels[row, r] * weight
+        beams = sp_fft.fft(ula, axis=0)
+        np.maximum(best, (beams.real**2 + beams.imag**2).max(axis=0), out=best)
+    return best
+
+
+def _channel_noise_power(spectrum: np.ndarray) -> np.ndarray:
+    """(range,) noise power per channel and cell: median over Doppler and channels.
+
+    Moving targets fill a few Doppler cells; the median over all Doppler bins and
+    channels of ``|X|^2`` is ``ln 2`` times the mean of complex Gaussian noise.
+    """
+    power = np.abs(spectrum) ** 2
+    return np.median(power.reshape(-1, power.shape[-1]), axis=0) / math.log(2.0)
+
+
+def _ca_cfar_noise(
+    power_map: np.ndarray, *, guard_cells: tuple[int, int], training_cells: tuple[int, int]
+) -> np.ndarray:
+    """Cell-averaging noise estimate: mean of the training ring around each cell.
+
+    Doppler wraps around (the spectrum is periodic); range is mirrored at the edges.
+    """
+    guard = np.array(guard_cells)
+    outer = guard + np.array(training_cells)
+    sum_outer = _box_sum(power_map, outer)
+    sum_guard = _box_sum(power_map, guard)
+    n_outer = np.prod(2 * outer + 1)
+    n_guard = np.prod(2 * guard + 1)
+    return (sum_outer - sum_guard) / (n_outer - n_guard)
+
+
+def _box_sum(values: np.ndarray, half_width: np.ndarray) -> np.ndarray:
+    size = tuple(int(2 * h + 1) for h in half_width)
+    mean_doppler = ndimage.uniform_filter1d(values, size[0], axis=0, mode="wrap")
+    mean = ndimage.uniform_filter1d(mean_doppler, size[1], axis=1, mode="reflect")
+    return mean * size[0] * size[1]
+
+
+def _allowed_cells(
+    shape: tuple[int, int], config: RadarConfig, min_range_m: float, zero_guard: int
+) -> np.ndarray:
+    n_doppler, n_range = shape
+    allowed = np.ones(shape, dtype=bool)
+    allowed[:, : int(math.ceil(min_range_m / config.range_resolution_m))] = False
+    centre = n_doppler // 2
+    allowed[max(centre - zero_guard, 0) : centre + zero_guard + 1, :] = False
+    return allowed
+
+
+def _local_peaks(power_map: np.ndarray, hits: np.ndarray) -> list[tuple[int, int]]:
+    """CFAR hits that are the maximum of their 3 x 3 neighbourhood, strongest first."""
+    neighbourhood_max = ndimage.maximum_filter(power_map, size=3, mode=("wrap", "nearest"))
+    doppler, rng = np.nonzero(hits & (power_map >= neighbourhood_max))
+    order = np.argsort(-power_map[doppler, rng], kind="stable")
+    return [(int(doppler[i]), int(rng[i])) for i in order]
+
+
+def _parabolic_offset(left: float, centre: float, right: float) -> float:
+    """Vertex offset in bins (-0.5 .. 0.5) of a parabola through three log powers."""
+    denominator = left - 2.0 * centre + right
+    if denominator >= 0.0 or not np.isfinite(denominator):
+        return 0.0
+    return float(np.clip(0.5 * (left - right) / denominator, -0.5, 0.5))
+
+
+def _log_power(values: np.ndarray) -> np.ndarray:
+    return np.log(np.maximum(values, np.finfo(float).tiny))
+
+
+def _measure_detection(
+    channels: np.ndarray,
+    power_map: np.ndarray,
+    cell: tuple[int, int],
+    noise_per_channel: float,
+    config: RadarConfig,
+    array: AntennaArray,
+    *,
+    resolve_ambiguity: bool,
+    azimuth_oversample: int,
+) -> MovingDetection:
+    doppler_bin, range_bin = cell
+    n_doppler, n_range = power_map.shape
+    logp = _log_power(power_map)
+    range_frac = 0.0
+    if 0 < range_bin < n_range - 1:
+        range_frac = _parabolic_offset(*logp[doppler_bin, range_bin - 1 : range_bin + 2])
+    doppler_frac = _parabolic_offset(
+        logp[(doppler_bin - 1) % n_doppler, range_bin],
+        logp[doppler_bin, range_bin],
+        logp[(doppler_bin + 1) % n_doppler, range_bin],
+    )
+    measured_velocity_mps = (
+        doppler_bin + doppler_frac - n_doppler // 2
+    ) * config.velocity_resolution_mps
+    alias = _resolve_alias(channels, measured_velocity_mps, config, array) if resolve_ambiguity else 0
+    velocity_mps = measured_velocity_mps + 2 * alias * config.max_velocity_mps
+    corrected = channels * _tdm_correction(velocity_mps, config)[:, None]
+    azimuth_rad, elevation_rad, beam_power = _estimate_angles(
+        corrected, config, array, oversample=azimuth_oversample
+    )
+    snr = beam_power / (channels.size * noise_per_channel) - 1.0
+    beat_range_m = (range_bin + range_frac) * config.range_resolution_m
+    range_m = beat_range_m - velocity_mps * config.adc_start_freq_hz / config.slope_hz_per_s
+    return MovingDetection(
+        range_m=float(range_m),
+        azimuth_rad=float(azimuth_rad),
+        elevation_rad=float(elevation_rad),
+        velocity_mps=float(velocity_mps),
+        snr_db=float(10.0 * np.log10(max(snr, 1e-3))),
+    )
+
+
+def _slot_of_tx(config: RadarConfig, n_tx: int) -> np.ndarray:
+    slots = np.empty(n_tx, dtype=float)
+    slots[list(config.tx_order)] = np.arange(len(config.tx_order))
+    return slots
+
+
+def _tdm_correction(velocity_mps: float, config: RadarConfig) -> np.ndarray:
+    """(n_tx,) factors removing the Doppler phase each TX's chirp slot accumulates."""
+    slots = _slot_of_tx(config, len(config.tx_order))
+    phase = 4.0 * np.pi * velocity_mps * slots * config.chirp_period_s / config.wavelength_m
+    return np.exp(-1j * phase)
+
+
+def _duplicate_groups(array: AntennaArray) -> list[tuple[np.ndarray, np.ndarray]]:
+    """Virtual positions shared by channels of different TX: (tx, rx) index arrays."""
+    grid = array.virtual_grid_index
+    keys = grid[..., 0] * 10_000 + grid[..., 1]
+    groups = []
+    for key in np.unique(keys):
+        tx, rx = np.nonzero(keys == key)
+        if len(np.unique(tx)) > 1:
+            groups.append((tx, rx))
+    return groups
+
+
+def _resolve_alias(
+    channels: np.ndarray, measured_velocity_mps: float, config: RadarConfig, array: AntennaArray
+) -> int:
+    """Aliasing integer m whose TDM correction makes the virtual array coherent.
+
+    For each candidate ``m`` in ``-n_slots/2 .. n_slots/2 - 1`` the channels are
+    corrected, the elevation-0 channels summed per virtual position (so duplicated
+    positions fed by different TX add coherently only under the right ``m``) and the
+    score is the largest azimuth beam power of that array. A wrong ``m`` leaves a
+    phase error linear in the TX slot: the duplicates disagree and the TX and RX
+    halves of the array point to different angles, so the beam peak drops.
+    Returns 0 when the array has no duplicated positions (nothing to test against).
+    """
+    if not _duplicate_groups(array):
+        return 0
+    grid = array.virtual_grid_index
+    tx, rx = np.nonzero(grid[..., 1] == 0)
+    positions = grid[tx, rx, 0] - grid[tx, rx, 0].min()
+    n_fft = 4 * int(2 ** math.ceil(math.log2(positions.max() + 1)))
+    n_slots = len(config.tx_order)
+    candidates = np.arange(-(n_slots // 2), n_slots - n_slots // 2)
+    scores = []
+    for alias in candidates:
+        velocity = measured_velocity_mps + 2 * alias * config.max_velocity_mps
+        corrected = (channels * _tdm_correction(velocity, config)[:, None])[tx, rx]
+        ula = np.zeros(n_fft, dtype=complex)
+        np.add.at(ula, positions, corrected)
+        scores.append(np.max(np.abs(sp_fft.fft(ula)) ** 2))
+    return int(candidates[int(np.argmax(scores))])
+
+
+def _direction(azimuth_rad: float, elevation_rad: float) -> np.ndarray:
+    return np.array(
+        [
+            math.sin(azimuth_rad) * math.cos(elevation_rad),
+            math.cos(azimuth_rad) * math.cos(elevation_rad),
+            math.sin(elevation_rad),
+        ]
+    )
+
+
+def _estimate_angles(
+    channels: np.ndarray, config: RadarConfig, array: AntennaArray, *, oversample: int
+) -> tuple[float, float, float]:
+    """Azimuth from an FFT over the virtual ULA, then elevation over all channels.
+
+    Returns azimuth, elevation and the beamformed power ``|a^H x|^2`` over all
+    channels at that direction (the matched filter of the far-field model, whose
+    phase is ``-2 pi u . p_virtual / lambda``).
+    """
+    tx_index, rx_index = array.azimuth_ula()
+    ula = channels[tx_index, rx_index]
+    n_fft = int(2 ** math.ceil(math.log2(len(ula) * oversample)))
+    # Phase along the ULA is -2 pi n spacing sin(az) / lambda; the FFT's kernel
+    # exp(-j 2 pi k n / N) matches it at k = -N spacing sin(az) / lambda.
+    spectrum = np.abs(sp_fft.fft(ula, n_fft)) ** 2
+    peak = int(np.argmax(spectrum))
+    logs = _log_power(spectrum)
+    frac = _parabolic_offset(logs[peak - 1], logs[peak], logs[(peak + 1) % n_fft])
+    k = (peak + frac + n_fft / 2) % n_fft - n_fft / 2
+    sin_az = np.clip(-k * config.wavelength_m / (n_fft * array.element_spacing_m), -1.0, 1.0)
+    azimuth_rad = float(np.arcsin(sin_az))
+    elevation_rad, power = _search_elevation(channels, azimuth_rad, config, array)
+    return azimuth_rad, elevation_rad, power
+
+
+def _search_elevation(
+    channels: np.ndarray, azimuth_rad: float, config: RadarConfig, array: AntennaArray
+) -> tuple[float, float]:
+    positions = array.virtual_positions_m.reshape(-1, 3)
+    x = channels.reshape(-1)
+    grid = np.deg2rad(np.arange(-30.0, 30.01, 0.5))
+    directions = np.stack(
+        [
+            np.sin(azimuth_rad) * np.cos(grid),
+            np.cos(azimuth_rad) * np.cos(grid),
+            np.sin(grid),
+        ],
+        axis=-1,
+    )
+    matched = np.exp(2j * np.pi * (directions @ positions.T) / config.wavelength_m)
+    powers = np.abs(matched @ x) ** 2
+    best = int(np.argmax(powers))
+    if 0 < best < len(grid) - 1:
+        logs = _log_power(powers[best - 1 : best + 2])
+        frac = _parabolic_offset(*logs)
+        step = grid[1] - grid[0]
+        return float(grid[best] + frac * step), float(powers[best])
+    return float(grid[best]), float(powers[best])
+
+
+# --- camera cue and result.json ---------------------------------------------------------
+
+
+def pan_tilt_rad(
+    detection: MovingDetection, *, camera_position_m: np.ndarray | None = None
+) -> tuple[float, float]:
+    """Pan and tilt that point a camera at ``camera_position_m`` to the detection.
+
+    Parameters
+    ----------
+    detection : MovingDetection
+    camera_position_m : array-like (3,), optional
+        Camera centre in the radar frame (``Extrinsics.translation_m``); the origin
+        when absent.
+
+    Returns
+    -------
+    pan_rad, tilt_rad : float
+        Pan = atan2(x, y) and tilt = atan2(z, hypot(x, y)) of the camera-to-target
+        vector in the radar frame's axes (pan positive right, tilt positive up).
+
+    References
+    ----------
+    Paper Sec. 4.3: Doppler detections cue a pan/tilt/zoom camera.
+    """
+    offset = detection.position_m
+    if camera_position_m is not None:
+        offset = offset - np.asarray(camera_position_m, dtype=float)
+    return (
+        float(math.atan2(offset[0], offset[1])),
+        float(math.atan2(offset[2], math.hypot(offset[0], offset[1]))),
+    )
+
+
+def moving_to_json(
+    detections: list[MovingDetection],
+    *,
+    camera_useful_range_m: float = CAMERA_USEFUL_RANGE_M,
+    camera_position_m: np.ndarray | None = None,
+) -> list[dict]:
+    """The ``moving`` list of ``result.json`` (CAPTURE_FORMAT.md, extended compatibly).
+
+    Each entry has the contract's keys ``range_m``, ``azimuth_deg``, ``velocity_mps``,
+    ``snr_db`` and the optional ``elevation_deg``; detections beyond
+    ``camera_useful_range_m`` also carry ``pan_deg`` and ``tilt_deg`` (see
+    :func:`pan_tilt_rad`) to point a zoom camera.
+    """
+    entries = []
+    for det in detections:
+        entry = {
+            "range_m": round(det.range_m, 3),
+            "azimuth_deg": round(math.degrees(det.azimuth_rad), 3),
+            "velocity_mps": round(det.velocity_mps, 3),
+            "snr_db": round(det.snr_db, 2),
+            "elevation_deg": round(math.degrees(det.elevation_rad), 3),
+        }
+        if det.range_m > camera_useful_range_m:
+            pan_rad, tilt_rad = pan_tilt_rad(det, camera_position_m=camera_position_m)
+            entry["pan_deg"] = round(math.degrees(pan_rad), 3)
+            entry["tilt_deg"] = round(math.degrees(tilt_rad), 3)
+        entries.append(entry)
+    return entries

@@ -1,0 +1,224 @@
+"""``radar_calibration.json``: read and write the TI channel calibration (CAPTURE_FORMAT.md).
+
+The file holds TI's ``RangeMat``/``PeakValMat`` layout: rows TX1..TX12, columns RX1..RX16
+in device order, ``range_bin`` 0-based, ``peak_value`` as ``[re, im]`` pairs.
+``n_samples`` (samples per chirp of the calibration capture) is an optional extension
+key; files without it are read with ``n_samples = None``.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from os import PathLike
+from pathlib import Path
+
+import numpy as np
+
+from ..errors import InputError
+from ..types import RadarCalibration
+from .atomic import atomic_write_text
+
+__all__ = ["read_radar_calibration", "write_radar_calibration", "calibration_to_dict"]
+
+FORMAT_NAME = "metamoran.radar_calibration"
+FORMAT_VERSION = 1
+_N_TX, _N_RX = 12, 16
+
+
+def calibration_to_dict(calibration: RadarCalibration) -> dict:
+    """The JSON document of :func:`write_radar_calibration` as a dict."""
+    range_bin = np.asarray(calibration.range_bin)
+    peak_value = np.asarray(calibration.peak_value, dtype=np.complex128)
+    if range_bin.shape != (_N_TX, _N_RX) or peak_value.shape != (_N_TX, _N_RX):
+        raise InputError(
+            None, "calibration table shape", expected=(_N_TX, _N_RX),
+            found=(range_bin.shape, peak_value.shape),
+        )
+    doc = {
+        "format": FORMAT_NAME,
+        "version": FORMAT_VERSION,
+        "board": calibration.board,
+        "slope_hz_per_s": float(calibration.slope_hz_per_s),
+        "sample_rate_hz": float(calibration.sample_rate_hz),
+        "target_range_m": float(calibration.target_range_m),
+        "interp": int(calibration.interp),
+        "reference": [int(calibration.reference[0]), int(calibration.reference[1])],
+        "range_bin": range_bin.astype(int).tolist(),
+        "peak_value": np.stack([peak_value.real, peak_value.imag], axis=-1).tolist(),
+    }
+    if calibration.n_samples is not None:
+        doc["n_samples"] = int(calibration.n_samples)
+    return doc
+
+
+def write_radar_calibration(path: str | PathLike, calibration: RadarCalibration) -> Path:
+    """Write ``radar_calibration.json`` atomically (temporary file, then rename).
+
+    Parameters
+    ----------
+    path : path-like
+        Destination file.
+    calibration : RadarCalibration
+        The calibration to store.
+
+    Returns
+    -------
+    Path
+        The written file.
+
+    Notes
+    -----
+    Floats are written with Python's shortest round-trip repr, so reading the file back
+    gives bit-identical ``peak_value``.
+    """
+    path = Path(path)
+    text = json.dumps(calibration_to_dict(calibration), indent=1) + "\n"
+    return atomic_write_text(path, text)
+
+
+def read_radar_calibration(path: str | PathLike) -> RadarCalibration:
+    """Read and validate ``radar_calibration.json``.
+
+    Parameters
+    ----------
+    path : path-like
+        The file (CAPTURE_FORMAT.md, "Radar calibration file").
+
+    Returns
+    -------
+    RadarCalibration
+        ``range_bin`` int64 (12, 16), ``peak_value`` complex128 (12, 16).
+
+    Raises
+    ------
+    InputError
+        Missing file, invalid JSON, wrong format/version, missing keys, wrong types or
+        shapes, bins outside the ``interp``-times padded spectrum, zero peaks or a
+        reference outside the table; the message names the file and the key.
+    """
+    path = Path(path)
+    try:
+        doc = json.loads(path.read_text())
+    except FileNotFoundError:
+        raise InputError(path, "radar calibration", expected="a file", found="missing") from None
+    except (json.JSONDecodeError, UnicodeDecodeError) as exc:
+        raise InputError(path, "JSON", expected="valid JSON", found=str(exc)) from None
+    if not isinstance(doc, dict):
+        raise InputError(path, "document", expected="object", found=type(doc).__name__)
+    if doc.get("format") != FORMAT_NAME:
+        raise InputError(path, "format", expected=FORMAT_NAME, found=doc.get("format"))
+    if doc.get("version") != FORMAT_VERSION:
+        raise InputError(path, "version", expected=FORMAT_VERSION, found=doc.get("version"))
+    slope_hz_per_s = _number(doc, path, "slope_hz_per_s", nonzero=True)
+    sample_rate_hz = _number(doc, path, "sample_rate_hz", positive=True)
+    target_range_m = _number(doc, path, "target_range_m", positive=True)
+    interp = _integer(doc, path, "interp", minimum=1)
+    board = doc.get("board", "mmwcas")
+    if not isinstance(board, str):
+        raise InputError(path, "board", expected="string", found=board)
+    n_samples = None
+    if "n_samples" in doc:
+        n_samples = _integer(doc, path, "n_samples", minimum=1)
+    reference = _reference(doc, path)
+    range_bin = _range_bin(doc, path, interp=interp, n_samples=n_samples)
+    peak_value = _peak_value(doc, path)
+    return RadarCalibration(
+        slope_hz_per_s=slope_hz_per_s,
+        sample_rate_hz=sample_rate_hz,
+        target_range_m=target_range_m,
+        interp=interp,
+        reference=reference,
+        range_bin=range_bin,
+        peak_value=peak_value,
+        board=board,
+        n_samples=n_samples,
+    )
+
+
+# --- validation helpers -----------------------------------------------------------------
+
+
+def _is_number(value: object) -> bool:
+    return isinstance(value, int | float) and not isinstance(value, bool) and math.isfinite(value)
+
+
+def _number(doc: dict, path: Path, key: str, *, positive=False, nonzero=False) -> float:
+    if key not in doc:
+        raise InputError(path, key, expected="present", found="missing")
+    value = doc[key]
+    if not _is_number(value):
+        raise InputError(path, key, expected="finite number", found=value)
+    if positive and value <= 0:
+        raise InputError(path, key, expected="> 0", found=value)
+    if nonzero and value == 0:
+        raise InputError(path, key, expected="non-zero", found=value)
+    return float(value)
+
+
+def _integer(doc: dict, path: Path, key: str, *, minimum: int) -> int:
+    if key not in doc:
+        raise InputError(path, key, expected="present", found="missing")
+    value = doc[key]
+    if not isinstance(value, int) or isinstance(value, bool) or value < minimum:
+        raise InputError(path, key, expected=f"integer >= {minimum}", found=value)
+    return value
+
+
+def _reference(doc: dict, path: Path) -> tuple[int, int]:
+    value = doc.get("reference")
+    ok = (
+        isinstance(value, list)
+        and len(value) == 2
+        and all(isinstance(v, int) and not isinstance(v, bool) for v in value)
+        and 0 <= value[0] < _N_TX
+        and 0 <= value[1] < _N_RX
+    )
+    if not ok:
+        raise InputError(
+            path, "reference", expected=f"[tx 0..{_N_TX - 1}, rx 0..{_N_RX - 1}]", found=value
+        )
+    return int(value[0]), int(value[1])
+
+
+def _range_bin(doc: dict, path: Path, *, interp: int, n_samples: int | None) -> np.ndarray:
+    value = doc.get("range_bin")
+    if value is None:
+        raise InputError(path, "range_bin", expected="present", found="missing")
+    try:
+        table = np.array(value, dtype=object)
+    except ValueError:
+        table = None
+    if table is None or table.shape != (_N_TX, _N_RX):
+        found = "ragged" if table is None else table.shape
+        raise InputError(path, "range_bin shape", expected=(_N_TX, _N_RX), found=found)
+    if not all(isinstance(v, int) and not isinstance(v, bool) for v in table.flat):
+        raise InputError(path, "range_bin", expected="integers", found="non-integer entries")
+    bins = table.astype(np.int64)
+    upper = None if n_samples is None else interp * n_samples - 1
+    if bins.min() < 0 or (upper is not None and bins.max() > upper):
+        raise InputError(
+            path, "range_bin values", expected=f"0..{upper if upper is not None else 'N-1'}",
+            found=f"{bins.min()}..{bins.max()}",
+        )
+    return bins
+
+
+def _peak_value(doc: dict, path: Path) -> np.ndarray:
+    value = doc.get("peak_value")
+    if value is None:
+        raise InputError(path, "peak_value", expected="present", found="missing")
+    try:
+        table = np.array(value, dtype=object)
+    except ValueError:
+        table = None
+    if table is None or table.shape != (_N_TX, _N_RX, 2):
+        found = "ragged" if table is None else table.shape
+        raise InputError(path, "peak_value shape", expected=(_N_TX, _N_RX, 2), found=found)
+    if not all(_is_number(v) for v in table.flat):
+        raise InputError(path, "peak_value", expected="finite numbers", found="other entries")
+    pairs = table.astype(np.float64)
+    peaks = pairs[..., 0] + 1j * pairs[..., 1]
+    if np.any(peaks == 0):
+        raise InputError(path, "peak_value", expected="non-zero complex values", found="0")
+    return peaks

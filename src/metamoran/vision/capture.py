@@ -1,0 +1,207 @@
+"""Run a segmenter or depth estimator on a capture bundle and store the result in it.
+
+The pipeline (``metamoran run --segmenter/--depth-model``) and the ``metamoran segment``
+/ ``metamoran depth`` commands call these when a capture lacks ``segmentation.json`` or
+``mono_depth.npy``. The camera frame is read with Pillow straight from
+``capture.json``'s ``camera.image``; the output file is written atomically and its key
+added to ``capture.json``, which is rewritten atomically with all its other keys kept
+(CAPTURE_FORMAT.md, "Capture directory").
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+from PIL import Image
+
+from ..errors import InputError
+from ..io.atomic import atomic_save_npy, atomic_write_json
+from ..types import Segmentation
+from .base import DepthEstimator, Segmenter, check_depth_map
+
+__all__ = [
+    "MANIFEST_NAME",
+    "read_capture_image",
+    "segment_capture",
+    "estimate_capture_depth",
+]
+
+MANIFEST_NAME = "capture.json"
+_DEFAULT_FILES = {"segmentation": "segmentation.json", "mono_depth": "mono_depth.npy"}
+_EIGHT_BIT_MODES = ("RGB", "RGBA", "L", "P", "LA")
+
+
+def read_capture_image(capture_dir: str | Path) -> np.ndarray:
+    """The capture's camera frame as uint8 H x W x 3 RGB.
+
+    Parameters
+    ----------
+    capture_dir : path-like
+        A capture bundle with ``capture.json`` naming ``camera.image``.
+
+    Returns
+    -------
+    ndarray, uint8, shape (H, W, 3)
+
+    Raises
+    ------
+    InputError
+        If ``capture.json`` has no camera image, the file is missing or not an 8-bit
+        image, or its size differs from ``camera.width`` x ``camera.height``.
+    """
+    capture_dir = Path(capture_dir)
+    manifest_path = capture_dir / MANIFEST_NAME
+    manifest = _read_manifest(manifest_path)
+    camera = manifest.get("camera")
+    name = camera.get("image") if isinstance(camera, dict) else None
+    if not isinstance(name, str) or not name:
+        raise InputError(manifest_path, "camera.image", expected="an image file name",
+                         found="absent (no camera frame in this capture)")
+    image_path = capture_dir / name
+    if not image_path.is_file():
+        raise InputError(image_path, "camera image", expected="an existing file",
+                         found="no such file")
+    image = _read_rgb8(image_path)
+    _check_image_size(manifest_path, camera, image)
+    return image
+
+
+def segment_capture(capture_dir: str | Path, segmenter: Segmenter) -> Segmentation:
+    """Segment the capture's camera frame; write ``segmentation.json`` and its key.
+
+    Parameters
+    ----------
+    capture_dir : path-like
+        The capture bundle.
+    segmenter : Segmenter
+        Any implementation (:data:`metamoran.vision.registry.SEGMENTERS`).
+
+    Returns
+    -------
+    Segmentation
+        What was written.
+
+    Notes
+    -----
+    The file name is ``capture.json``'s ``segmentation`` value when present, else
+    ``segmentation.json``; an existing file of that name is replaced.
+
+    References
+    ----------
+    Paper Sec. 3.1 ("Image Segmentation"); CAPTURE_FORMAT.md, "segmentation.json".
+    """
+    from ..io.segmentation import write_segmentation
+
+    capture_dir = Path(capture_dir)
+    image = read_capture_image(capture_dir)
+    segmentation = segmenter.segment(image)
+    _check_segmentation(segmentation, image.shape[:2])
+    name = _output_name(capture_dir, "segmentation")
+    write_segmentation(capture_dir / name, segmentation)
+    _set_manifest_key(capture_dir, "segmentation", name)
+    return segmentation
+
+
+def estimate_capture_depth(capture_dir: str | Path, estimator: DepthEstimator) -> np.ndarray:
+    """Estimate depth for the capture's camera frame; write ``mono_depth.npy`` and its key.
+
+    Parameters
+    ----------
+    capture_dir : path-like
+        The capture bundle.
+    estimator : DepthEstimator
+        Any implementation (:data:`metamoran.vision.registry.DEPTH_ESTIMATORS`).
+
+    Returns
+    -------
+    ndarray, float32, shape (H, W)
+        What was written: metres, NaN unknown.
+
+    Notes
+    -----
+    The file name is ``capture.json``'s ``mono_depth`` value when present, else
+    ``mono_depth.npy``; it must end in ``.npy``. An existing file is replaced.
+
+    References
+    ----------
+    Paper Sec. 3.1 ("Monocular Depth Estimation"); CAPTURE_FORMAT.md, "mono_depth.npy".
+    """
+    capture_dir = Path(capture_dir)
+    image = read_capture_image(capture_dir)
+    depth_m = check_depth_map(estimator.estimate(image), image.shape[:2])
+    name = _output_name(capture_dir, "mono_depth")
+    if not name.endswith(".npy"):
+        raise InputError(capture_dir / MANIFEST_NAME, "mono_depth", expected="a .npy file name",
+                         found=name)
+    atomic_save_npy(capture_dir / name, depth_m)
+    _set_manifest_key(capture_dir, "mono_depth", name)
+    return depth_m
+
+
+def _read_manifest(manifest_path: Path) -> dict:
+    if not manifest_path.is_file():
+        raise InputError(manifest_path, "capture manifest", expected="capture.json",
+                         found="no such file")
+    try:
+        manifest = json.loads(manifest_path.read_text(encoding="utf-8"))
+    except json.JSONDecodeError as exc:
+        raise InputError(manifest_path, "capture manifest", expected="JSON",
+                         found=f"syntax error at line {exc.lineno}") from exc
+    if not isinstance(manifest, dict):
+        raise InputError(manifest_path, "capture manifest", expected="a JSON object",
+                         found=type(manifest).__name__)
+    return manifest
+
+
+def _read_rgb8(image_path: Path) -> np.ndarray:
+    try:
+        with Image.open(image_path) as image:
+            mode = image.mode
+            if mode not in _EIGHT_BIT_MODES:
+                raise InputError(image_path, "camera image mode", expected="8-bit RGB",
+                                 found=mode)
+            rgb = np.asarray(image.convert("RGB"), dtype=np.uint8)
+    except OSError as exc:
+        raise InputError(image_path, "camera image", expected="a readable image",
+                         found=str(exc)) from exc
+    return np.ascontiguousarray(rgb)
+
+
+def _check_image_size(manifest_path: Path, camera: dict, image: np.ndarray) -> None:
+    height, width = image.shape[:2]
+    for key, found in (("width", width), ("height", height)):
+        expected = camera.get(key)
+        if expected is not None and expected != found:
+            raise InputError(manifest_path, f"camera.{key} against the image",
+                             expected=expected, found=found)
+
+
+def _check_segmentation(segmentation: Segmentation, shape_hw: tuple[int, int]) -> None:
+    for instance in segmentation.instances:
+        mask = np.asarray(instance.mask)
+        if mask.shape != tuple(shape_hw) or mask.dtype != bool:
+            raise ValueError(f"instance {instance.id}: mask must be bool {tuple(shape_hw)}, "
+                             f"got {mask.dtype} {mask.shape}")
+
+
+def _output_name(capture_dir: Path, key: str) -> str:
+    value = _read_manifest(capture_dir / MANIFEST_NAME).get(key)
+    if value is None:
+        return _DEFAULT_FILES[key]
+    if not isinstance(value, str) or not value or Path(value).is_absolute() or ".." in Path(
+            value).parts:
+        raise InputError(capture_dir / MANIFEST_NAME, key,
+                         expected="a file name inside the capture", found=value)
+    return value
+
+
+def _set_manifest_key(capture_dir: Path, key: str, name: str) -> None:
+    """Rewrite ``capture.json`` atomically with ``key: name``, every other key kept."""
+    manifest_path = capture_dir / MANIFEST_NAME
+    manifest = _read_manifest(manifest_path)
+    if manifest.get(key) == name:
+        return
+    manifest[key] = name
+    atomic_write_json(manifest_path, manifest)

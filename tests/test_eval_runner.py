@@ -1,0 +1,107 @@
+import subprocess
+import sys
+import textwrap
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from metamoran.eval.metrics import error_summary, modified_hausdorff_m
+from metamoran.eval.runner import cache_key, run_scenes
+
+HERE = Path(__file__).resolve().parent
+
+
+def _brute_force_modified_hausdorff(a, b):
+    d = np.linalg.norm(a[:, None, :] - b[None, :, :], axis=-1)
+    return min(np.median(d.min(axis=1)), np.median(d.min(axis=0)))
+
+
+def test_modified_hausdorff_matches_literal_definition():
+    rng = np.random.default_rng(0)
+    a, b = rng.normal(size=(40, 3)), rng.normal(size=(25, 3)) + [0.5, 0, 0]
+    assert modified_hausdorff_m(a, b) == pytest.approx(_brute_force_modified_hausdorff(a, b))
+
+
+def test_modified_hausdorff_of_shifted_plane_is_the_shift():
+    grid = np.stack(np.meshgrid(np.linspace(0, 1, 11), np.linspace(0, 1, 11)), -1).reshape(-1, 2)
+    plane = np.column_stack([grid[:, 0], np.full(len(grid), 10.0), grid[:, 1]])
+    shifted = plane + [0.0, 0.3, 0.0]
+    assert modified_hausdorff_m(plane, shifted) == pytest.approx(0.3)
+    assert np.isnan(modified_hausdorff_m(plane, np.empty((0, 3))))
+
+
+def test_error_summary_ignores_missing_and_uses_absolute_errors():
+    summary = error_summary([0.1, -0.3, None, float("nan"), 2.0])
+    assert summary["n"] == 3
+    assert summary["median"] == pytest.approx(0.3)
+    assert summary["mean"] == pytest.approx(0.8)
+    assert error_summary([])["n"] == 0
+
+
+def _specs(marker_dir, n, **extra):
+    return [{"index": i, "marker_dir": str(marker_dir), **extra} for i in range(n)]
+
+
+def _calls(marker_dir):
+    counts = {}
+    for path in Path(marker_dir).iterdir():
+        index = int(path.name.split(".")[0])
+        counts[index] = counts.get(index, 0) + 1
+    return counts
+
+
+def test_run_scenes_on_local_cluster_records_failures_and_caches(tmp_path):
+    sys.path.insert(0, str(HERE))
+    from eval_support.tasks import counting_evaluate
+
+    markers = tmp_path / "markers"
+    markers.mkdir()
+    specs = _specs(markers, 4)
+    specs[2]["fail"] = True
+    outcomes = run_scenes(specs, counting_evaluate, tmp_path / "cache", workers=2,
+                          progress=False, version="v1")
+    assert [o.ok for o in outcomes] == [True, True, False, True]
+    assert outcomes[1].result == {"value": 2}
+    assert "failed on purpose" in outcomes[2].error
+    again = run_scenes(specs, counting_evaluate, tmp_path / "cache", workers=2,
+                       progress=False, version="v1")
+    assert [o.cached for o in again] == [True, True, False, True]
+    calls = _calls(markers)
+    assert calls == {0: 1, 1: 1, 2: 2, 3: 1}  # only the failed scene ran again
+    assert cache_key(specs[0], "v1") != cache_key(specs[0], "v2")
+
+
+def test_run_resumes_after_the_driver_is_killed(tmp_path):
+    markers = tmp_path / "markers"
+    markers.mkdir()
+    cache = tmp_path / "cache"
+    script = textwrap.dedent(f"""
+        import sys
+        sys.path.insert(0, {str(HERE)!r})
+        from eval_support.tasks import counting_evaluate
+        from metamoran.eval.runner import run_scenes
+        specs = [{{"index": i, "marker_dir": {str(markers)!r}, "sleep_s": 0.4}}
+                 for i in range(8)]
+        run_scenes(specs, counting_evaluate, {str(cache)!r}, workers=1, progress=False,
+                   version="v1")
+    """)
+    proc = subprocess.Popen([sys.executable, "-c", script])
+    deadline = time.monotonic() + 60
+    while time.monotonic() < deadline and len(list(cache.glob("*.json"))) < 2:
+        time.sleep(0.05)
+    proc.kill()  # a crash of the whole run, mid-suite
+    proc.wait()
+    done_before = len(list(cache.glob("*.json")))
+    assert 2 <= done_before < 8
+
+    sys.path.insert(0, str(HERE))
+    from eval_support.tasks import counting_evaluate
+
+    specs = _specs(markers, 8, sleep_s=0.4)
+    outcomes = run_scenes(specs, counting_evaluate, cache, workers=2, progress=False,
+                          version="v1")
+    assert all(o.ok for o in outcomes)
+    assert sum(o.cached for o in outcomes) >= done_before
+    assert [o.result["value"] for o in outcomes] == [2 * i for i in range(8)]
