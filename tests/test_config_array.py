@@ -97,4 +97,14 @@ def test_read_mmwave_json_missing_field_names_file(tmp_path):
 
 def test_config_dict_round_trip():
     config = PRESETS["range-60m"]
-    assert RadarConfig.from_dict(config.to_dict()) == config.with_(rx_gain_db=48.0)
+    assert RadarConfig.from_dict(config.to_dict()) == config
+    assert RadarConfig.from_dict(config.with_(rx_gain_db=30.0).to_dict()).rx_gain_db == 30.0
+
+
+@pytest.mark.parametrize("name", sorted(PRESETS))
+def test_presets_round_trip_exactly_through_mmwave_json(tmp_path, name):
+    from metamoran.io.mmwcas import write_mmwave_json
+
+    path = tmp_path / f"{name}.mmwave.json"
+    write_mmwave_json(path, PRESETS[name])
+    assert read_mmwave_json(path) == PRESETS[name]

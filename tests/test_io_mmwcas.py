@@ -167,6 +167,20 @@ def test_rollover_at_frame_boundaries_and_index_records(tmp_path):
         np.testing.assert_array_equal(source.frame(i), frames[i])
 
 
+def test_rewriting_a_folder_with_fewer_files_removes_stale_rollover_files(tmp_path):
+    frame_bytes = frame_bytes_per_chip(SMALL)
+    folder = write_mmwcas(tmp_path / "radar", _random_frames(SMALL, 3), SMALL,
+                          max_file_bytes=frame_bytes)
+    assert (folder / "slave3_0002_idx.bin").exists()
+    frames = _random_frames(SMALL, 1, seed=9)
+    write_mmwcas(folder, frames, SMALL, max_file_bytes=frame_bytes)
+    assert sorted(p.name for p in folder.iterdir() if p.name.startswith("master")) == [
+        "master_0000_data.bin", "master_0000_idx.bin"]
+    source = open_mmwcas(folder)
+    assert source.n_frames == 1
+    np.testing.assert_array_equal(source.frame(0), frames[0])
+
+
 def test_int16_pairs_and_iq_tuple_inputs_write_the_same_bytes(tmp_path):
     frames = _random_frames(SMALL, 1, seed=4)
     pairs, n_clipped = quantize_to_int16(frames)

@@ -31,6 +31,9 @@ def _register() -> None:
     from . import calibrate
 
     cli.add_command(calibrate.command)
+    cli.add_command(__import__(f"{__package__}.segment", fromlist=["command"]).command)
+    cli.add_command(__import__(f"{__package__}.depth", fromlist=["command"]).command)
+    cli.add_command(__import__(f"{__package__}.radar", fromlist=["command"]).command)
 
 
 _register()

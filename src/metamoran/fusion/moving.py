@@ -32,10 +32,20 @@ from dataclasses import dataclass
 
 import numpy as np
 from scipy import fft as sp_fft
-from scipy import ndimage
 
 from ..radar.array import AntennaArray
+from ..radar.cfar import CfarResult, cfar_2d, find_peaks, parabolic_offset
 from ..radar.config import RadarConfig
+from ..radar.processing import (
+    compensate_tdm_doppler,
+    doppler_fft,
+    doppler_velocities_mps,
+    range_bin_to_m,
+    range_fft,
+    remove_static_clutter,
+    tx_slot_delays_s,
+)
+from ..types import Capture
 
 __all__ = [
     "MovingDetection",
@@ -43,6 +53,7 @@ __all__ = [
     "CAMERA_USEFUL_RANGE_M",
     "pan_tilt_rad",
     "moving_to_json",
+    "moving_objects",
 ]
 
 CAMERA_USEFUL_RANGE_M = 80.0
@@ -109,10 +120,10 @@ def detect_moving(
     array : AntennaArray
         Antenna positions (TX-id and RX device order, as the cube).
     threshold_db : float
-        CA-CFAR threshold over the local noise estimate of the range-Doppler map,
-        which integrates the power of all ``tx * rx`` channels non-coherently. The
-        sum of 192 noise powers fluctuates by about 0.3 dB, so 4 dB keeps false alarms
-        rare while letting per-channel SNR near -4 dB through.
+        Threshold over the CA-CFAR noise estimate of the coherent range-Doppler
+        detection map (the largest azimuth beam over all aliasing hypotheses, see
+        Notes). Noise-only frames of ``PRESETS["range-320m"]`` peak 3.8-4.3 dB over
+        it (4 frames, 32k cells each), hence 5 dB.
     guard_cells, training_cells : tuple of int
         CFAR guard and training half-widths in (Doppler, range) bins.
     min_range_m : float
@@ -136,14 +147,18 @@ def detect_moving(
 
     Notes
     -----
-    Steps, each a private helper: Hann-windowed range FFT; static-clutter removal (the
-    mean over loops, which removes exactly what does not change within the frame);
-    Hann-windowed Doppler FFT; non-coherent sum over channels; 2-D CA-CFAR (Doppler
-    wraps around); local maxima with parabolic sub-bin interpolation on the log
-    power; per detection, the aliasing integer from duplicate-position coherence, the
-    TDM phase correction ``exp(-j 4 pi v slot(tx) T_chirp / lambda)`` and FFT
-    beamforming over the azimuth ULA followed by an elevation search over all
-    channels. The range is corrected for the Doppler shift of the beat frequency,
+    Steps: Hann-windowed range FFT, static-clutter removal (the mean over loops,
+    which removes exactly what does not change within the frame) and Hann-windowed
+    Doppler FFT (:mod:`metamoran.radar.processing`); a coherent detection map, for
+    each (Doppler, range) cell the largest azimuth-beam power over the aliasing
+    integers (TDM phase corrected per hypothesis, elevation-0 channels summed per
+    virtual position, FFT over positions; about 5 dB more sensitive than summing
+    channel powers at the same false-alarm rate); CA-CFAR and local maxima with
+    sub-bin interpolation (:mod:`metamoran.radar.cfar`); per detection, the aliasing
+    integer (:func:`_resolve_alias`), the TDM correction
+    (:func:`metamoran.radar.processing.compensate_tdm_doppler`) and FFT beamforming
+    over the azimuth ULA followed by an elevation search over all channels. The range
+    is corrected for the Doppler shift of the beat frequency,
     ``R = c (f_beat - 2 v / lambda) / (2 S)``, i.e. ``R_measured - v f0 / S``.
 
     References
@@ -151,25 +166,26 @@ def detect_moving(
     Paper Sec. 4.3 and Sec. 8.2; REFERENCE.md §1 (duplicated virtual positions).
     """
     cube = _check_cube(cube, config, array)
-    profiles = _range_fft(cube)
-    moving = _remove_static_clutter(profiles)
-    spectrum = _doppler_fft(moving)
+    spectrum = doppler_fft(remove_static_clutter(range_fft(cube), axis=0), axis=0)
     power_map = _beam_max_power(spectrum, config, array)  # (doppler, range)
-    noise_map = _ca_cfar_noise(power_map, guard_cells=guard_cells, training_cells=training_cells)
-    hits = power_map > noise_map * 10.0 ** (threshold_db / 10.0)
-    hits &= _allowed_cells(power_map.shape, config, min_range_m, zero_doppler_guard_bins)
-    peaks = _local_peaks(power_map, hits)[:max_detections]
-    noise_floor = _channel_noise_power(spectrum)
+    cfar = _threshold(
+        power_map,
+        config,
+        threshold_db=threshold_db,
+        guard_cells=guard_cells,
+        training_cells=training_cells,
+        min_range_m=min_range_m,
+        zero_doppler_guard_bins=zero_doppler_guard_bins,
+    )
+    noise_per_channel = _channel_noise_power(spectrum)
     detections = []
-    for doppler_bin, range_bin in peaks:
-        channels = spectrum[doppler_bin, :, :, range_bin]
-        noise_per_channel = noise_floor[range_bin]
+    for peak in find_peaks(power_map, cfar)[:max_detections]:
+        doppler_bin, range_bin = peak.index
         detections.append(
             _measure_detection(
-                channels,
-                power_map,
-                (doppler_bin, range_bin),
-                noise_per_channel,
+                spectrum[doppler_bin, :, :, range_bin],
+                peak.position,
+                noise_per_channel[range_bin],
                 config,
                 array,
                 resolve_ambiguity=resolve_ambiguity,
@@ -194,23 +210,6 @@ def _check_cube(cube: np.ndarray, config: RadarConfig, array: AntennaArray) -> n
             "(one chirp per TX per loop expected)"
         )
     return cube.astype(np.complex64, copy=False)
-
-
-def _range_fft(cube: np.ndarray) -> np.ndarray:
-    """Hann-windowed FFT over fast time: (loops, tx, rx, range bins)."""
-    window = np.hanning(cube.shape[-1]).astype(np.float32)
-    return sp_fft.fft(cube * window, axis=-1)
-
-
-def _remove_static_clutter(profiles: np.ndarray) -> np.ndarray:
-    """Subtract the mean over loops (slow time): zero-velocity returns vanish."""
-    return profiles - profiles.mean(axis=0, keepdims=True)
-
-
-def _doppler_fft(profiles: np.ndarray) -> np.ndarray:
-    """Hann-windowed, centred FFT over loops: (doppler, tx, rx, range)."""
-    window = np.hanning(profiles.shape[0]).astype(np.float32)[:, None, None, None]
-    return sp_fft.fftshift(sp_fft.fft(profiles * window, axis=0), axes=0)
 
 
 def _beam_max_power(spectrum: np.ndarray, config: RadarConfig, array: AntennaArray) -> np.ndarray:
@@ -258,54 +257,42 @@ def _channel_noise_power(spectrum: np.ndarray) -> np.ndarray:
     return np.median(power.reshape(-1, power.shape[-1]), axis=0) / math.log(2.0)
 
 
-def _ca_cfar_noise(
-    power_map: np.ndarray, *, guard_cells: tuple[int, int], training_cells: tuple[int, int]
-) -> np.ndarray:
-    """Cell-averaging noise estimate: mean of the training ring around each cell.
+def _threshold(
+    power_map: np.ndarray,
+    config: RadarConfig,
+    *,
+    threshold_db: float,
+    guard_cells: tuple[int, int],
+    training_cells: tuple[int, int],
+    min_range_m: float,
+    zero_doppler_guard_bins: int,
+) -> CfarResult:
+    """CA-CFAR noise of the beam-max map, a fixed threshold over it, cells allowed.
 
-    Doppler wraps around (the spectrum is periodic); range is mirrored at the edges.
+    The CA noise estimate comes from :func:`metamoran.radar.cfar.cfar_2d` (Doppler
+    wraps around); its ``pfa``-derived factor assumes exponential cells, which the
+    max over ~1500 beams is not, so the threshold is ``threshold_db`` over the noise
+    estimate instead (measured: noise-only frames peak at 3.8-4.3 dB, see notes).
     """
-    guard = np.array(guard_cells)
-    outer = guard + np.array(training_cells)
-    sum_outer = _box_sum(power_map, outer)
-    sum_guard = _box_sum(power_map, guard)
-    n_outer = np.prod(2 * outer + 1)
-    n_guard = np.prod(2 * guard + 1)
-    return (sum_outer - sum_guard) / (n_outer - n_guard)
-
-
-def _box_sum(values: np.ndarray, half_width: np.ndarray) -> np.ndarray:
-    size = tuple(int(2 * h + 1) for h in half_width)
-    mean_doppler = ndimage.uniform_filter1d(values, size[0], axis=0, mode="wrap")
-    mean = ndimage.uniform_filter1d(mean_doppler, size[1], axis=1, mode="reflect")
-    return mean * size[0] * size[1]
-
-
-def _allowed_cells(
-    shape: tuple[int, int], config: RadarConfig, min_range_m: float, zero_guard: int
-) -> np.ndarray:
-    n_doppler, n_range = shape
-    allowed = np.ones(shape, dtype=bool)
+    ca = cfar_2d(
+        power_map,
+        method="ca",
+        guard_cells=guard_cells,
+        training_cells=training_cells,
+        boundary=("wrap", "reflect"),
+    )
+    threshold = ca.noise_power * 10.0 ** (threshold_db / 10.0)
+    n_doppler, _ = power_map.shape
+    allowed = np.ones(power_map.shape, dtype=bool)
     allowed[:, : int(math.ceil(min_range_m / config.range_resolution_m))] = False
     centre = n_doppler // 2
-    allowed[max(centre - zero_guard, 0) : centre + zero_guard + 1, :] = False
-    return allowed
-
-
-def _local_peaks(power_map: np.ndarray, hits: np.ndarray) -> list[tuple[int, int]]:
-    """CFAR hits that are the maximum of their 3 x 3 neighbourhood, strongest first."""
-    neighbourhood_max = ndimage.maximum_filter(power_map, size=3, mode=("wrap", "nearest"))
-    doppler, rng = np.nonzero(hits & (power_map >= neighbourhood_max))
-    order = np.argsort(-power_map[doppler, rng], kind="stable")
-    return [(int(doppler[i]), int(rng[i])) for i in order]
-
-
-def _parabolic_offset(left: float, centre: float, right: float) -> float:
-    """Vertex offset in bins (-0.5 .. 0.5) of a parabola through three log powers."""
-    denominator = left - 2.0 * centre + right
-    if denominator >= 0.0 or not np.isfinite(denominator):
-        return 0.0
-    return float(np.clip(0.5 * (left - right) / denominator, -0.5, 0.5))
+    allowed[max(centre - zero_doppler_guard_bins, 0) : centre + zero_doppler_guard_bins + 1] = False
+    return CfarResult(
+        detections=(power_map > threshold) & allowed,
+        noise_power=ca.noise_power,
+        threshold_power=threshold,
+        alpha=10.0 ** (threshold_db / 10.0),
+    )
 
 
 def _log_power(values: np.ndarray) -> np.ndarray:
@@ -314,8 +301,7 @@ def _log_power(values: np.ndarray) -> np.ndarray:
 
 def _measure_detection(
     channels: np.ndarray,
-    power_map: np.ndarray,
-    cell: tuple[int, int],
+    position: tuple[float, float],
     noise_per_channel: float,
     config: RadarConfig,
     array: AntennaArray,
@@ -323,28 +309,21 @@ def _measure_detection(
     resolve_ambiguity: bool,
     azimuth_oversample: int,
 ) -> MovingDetection:
-    doppler_bin, range_bin = cell
-    n_doppler, n_range = power_map.shape
-    logp = _log_power(power_map)
-    range_frac = 0.0
-    if 0 < range_bin < n_range - 1:
-        range_frac = _parabolic_offset(*logp[doppler_bin, range_bin - 1 : range_bin + 2])
-    doppler_frac = _parabolic_offset(
-        logp[(doppler_bin - 1) % n_doppler, range_bin],
-        logp[doppler_bin, range_bin],
-        logp[(doppler_bin + 1) % n_doppler, range_bin],
-    )
-    measured_velocity_mps = (
-        doppler_bin + doppler_frac - n_doppler // 2
-    ) * config.velocity_resolution_mps
-    alias = _resolve_alias(channels, measured_velocity_mps, config, array) if resolve_ambiguity else 0
+    """Velocity (aliasing resolved), TDM correction, angles, SNR and range of a peak."""
+    doppler_position, range_position = position
+    n_loops = config.n_loops
+    velocity_step_mps = float(np.diff(doppler_velocities_mps(config, n_loops)[:2])[0])
+    measured_velocity_mps = (doppler_position - n_loops // 2) * velocity_step_mps
+    alias = 0
+    if resolve_ambiguity:
+        alias = _resolve_alias(channels, measured_velocity_mps, config, array)
     velocity_mps = measured_velocity_mps + 2 * alias * config.max_velocity_mps
-    corrected = channels * _tdm_correction(velocity_mps, config)[:, None]
+    corrected = compensate_tdm_doppler(channels, config, velocity_mps, tx_axis=0)
     azimuth_rad, elevation_rad, beam_power = _estimate_angles(
         corrected, config, array, oversample=azimuth_oversample
     )
     snr = beam_power / (channels.size * noise_per_channel) - 1.0
-    beat_range_m = (range_bin + range_frac) * config.range_resolution_m
+    beat_range_m = float(range_bin_to_m(range_position, config, config.n_samples))
     range_m = beat_range_m - velocity_mps * config.adc_start_freq_hz / config.slope_hz_per_s
     return MovingDetection(
         range_m=float(range_m),
@@ -355,16 +334,10 @@ def _measure_detection(
     )
 
 
-def _slot_of_tx(config: RadarConfig, n_tx: int) -> np.ndarray:
-    slots = np.empty(n_tx, dtype=float)
-    slots[list(config.tx_order)] = np.arange(len(config.tx_order))
-    return slots
-
-
 def _tdm_correction(velocity_mps: float, config: RadarConfig) -> np.ndarray:
     """(n_tx,) factors removing the Doppler phase each TX's chirp slot accumulates."""
-    slots = _slot_of_tx(config, len(config.tx_order))
-    phase = 4.0 * np.pi * velocity_mps * slots * config.chirp_period_s / config.wavelength_m
+    delays_s = tx_slot_delays_s(config, len(config.tx_order))
+    phase = 4.0 * np.pi * velocity_mps * delays_s / config.wavelength_m
     return np.exp(-1j * phase)
 
 
@@ -438,7 +411,7 @@ def _estimate_angles(
     spectrum = np.abs(sp_fft.fft(ula, n_fft)) ** 2
     peak = int(np.argmax(spectrum))
     logs = _log_power(spectrum)
-    frac = _parabolic_offset(logs[peak - 1], logs[peak], logs[(peak + 1) % n_fft])
+    frac = parabolic_offset(logs[peak - 1], logs[peak], logs[(peak + 1) % n_fft])
     k = (peak + frac + n_fft / 2) % n_fft - n_fft / 2
     sin_az = np.clip(-k * config.wavelength_m / (n_fft * array.element_spacing_m), -1.0, 1.0)
     azimuth_rad = float(np.arcsin(sin_az))
@@ -465,7 +438,7 @@ def _search_elevation(
     best = int(np.argmax(powers))
     if 0 < best < len(grid) - 1:
         logs = _log_power(powers[best - 1 : best + 2])
-        frac = _parabolic_offset(*logs)
+        frac = parabolic_offset(*logs)
         step = grid[1] - grid[0]
         return float(grid[best] + frac * step), float(powers[best])
     return float(grid[best]), float(powers[best])
@@ -533,3 +506,50 @@ def moving_to_json(
             entry["tilt_deg"] = round(math.degrees(tilt_rad), 3)
         entries.append(entry)
     return entries
+
+
+def moving_objects(
+    capture: Capture,
+    *,
+    cube: np.ndarray | None = None,
+    objects: list | None = None,
+    camera_useful_range_m: float = CAMERA_USEFUL_RANGE_M,
+    **detect_options: object,
+) -> list[dict]:
+    """Pipeline hook: the ``moving`` list of ``result.json`` for one capture.
+
+    Parameters
+    ----------
+    capture : Capture
+        The capture (its config, array and extrinsics are used).
+    cube : ndarray, optional
+        The (calibrated) frame; ``capture.radar_cube()`` when absent.
+    objects : list of ObjectResult, optional
+        The camera objects of a fusion run. Those without a depth (status
+        ``not_found``) whose azimuth span overlaps a moving detection get the
+        detection's range as depth, status ``ok`` and a note
+        (:func:`metamoran.fusion.association.apply_doppler_depths`); changed in place.
+    camera_useful_range_m : float
+        Detections beyond this range carry a pan/tilt cue (:func:`moving_to_json`).
+    **detect_options
+        Passed to :func:`detect_moving`.
+
+    Returns
+    -------
+    list of dict
+        :func:`moving_to_json` of :func:`detect_moving`.
+    """
+    cube = capture.radar_cube() if cube is None else cube
+    detections = detect_moving(cube, capture.config, capture.array, **detect_options)
+    if objects:
+        from .association import apply_doppler_depths
+
+        apply_doppler_depths(objects, detections)
+    camera_position_m = None
+    if capture.extrinsics is not None:
+        camera_position_m = capture.extrinsics.translation_m
+    return moving_to_json(
+        detections,
+        camera_useful_range_m=camera_useful_range_m,
+        camera_position_m=camera_position_m,
+    )

@@ -1,0 +1,26 @@
+"""Reading and writing everything that crosses the file system (CAPTURE_FORMAT.md).
+
+Modules
+-------
+atomic
+    ``atomic_write_bytes/text/json``, ``atomic_save_npy``, ``atomic_open`` and
+    ``atomic_directory``: write under a temporary name beside the target, then rename.
+mmwcas
+    TI MMWCAS cascade captures: ``open_mmwcas`` (lazy, memory-mapped
+    :class:`~metamoran.types.FrameSource`), ``write_mmwcas`` (chip data and index files,
+    2 GB rollover), ``write_mmwave_json``, ``quantize_to_int16``.
+capture
+    ``load_capture(path) -> Capture``: validates ``capture.json`` and every part it names;
+    the ``adc.npy`` form; JSON Schema helpers ``load_schema`` / ``validate_json``.
+segmentation
+    ``segmentation.json`` with COCO RLE masks: ``read_segmentation``,
+    ``write_segmentation``, ``segmentation_dict``.
+bundle
+    ``write_capture_bundle`` (the whole bundle, atomically), ``capture_json_dict``,
+    ``truth_json_dict``.
+radar_calibration
+    ``radar_calibration.json`` (owned by the calibration area).
+
+The JSON Schemas of capture.json, segmentation.json, truth.json, radar_calibration.json
+and result.json live in ``metamoran/schemas/``.
+"""

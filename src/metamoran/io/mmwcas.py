@@ -339,12 +339,16 @@ def write_mmwcas(
 
     Notes
     -----
-    Each file is written through :func:`metamoran.io.atomic.atomic_open`. The index
+    Each file is written through :func:`metamoran.io.atomic.atomic_open`; chip files of
+    higher rollover numbers left in ``directory`` by an earlier capture are removed. The
+    index
     header gets tag 0, version 1, flags 0, numIdx and dataFileSize of its data file;
     each record gets size = frame bytes, the timestamp and the frame's byte offset.
     """
     directory = Path(directory)
     _check_mmwcas_config(config)
+    if timestamp_start_us < 0:
+        raise ValueError(f"timestamp_start_us must be >= 0, got {timestamp_start_us}")
     pairs = _as_int16_pairs(frames, config)
     n_frames = pairs.shape[0]
     frame_bytes = frame_bytes_per_chip(config)
@@ -370,7 +374,17 @@ def write_mmwcas(
             with atomic_open(directory / f"{stem}_idx.bin") as handle:
                 handle.write(idx)
     write_mmwave_json(directory / f"{name or directory.name}.mmwave.json", config)
+    _remove_stale_rollover_files(directory, n_files)
     return directory
+
+
+def _remove_stale_rollover_files(directory: Path, n_files: int) -> None:
+    """Delete chip files NNNN >= n_files left by an earlier, longer capture in the folder
+    (the reader would otherwise take them for frames of this one)."""
+    for entry in directory.iterdir():
+        match = _FILE_NAME.match(entry.name)
+        if match and int(match.group(2)) >= n_files:
+            entry.unlink()
 
 
 # --- reader ---------------------------------------------------------------------------

@@ -15,7 +15,7 @@ segmentation gives each object's mask and instance id).
 
 from __future__ import annotations
 
-import json
+import warnings
 from os import PathLike
 from pathlib import Path
 
@@ -47,29 +47,29 @@ def decode_mask(rle: dict, *, path: str | PathLike | None = None,
     Raises
     ------
     InputError
-        If uncompressed counts are negative or do not add up to H * W, or a compressed
-        string does not decode to H * W pixels.
+        If the run lengths are negative or do not add up to H * W (checked before
+        pycocotools decodes, since its C decoder does not bound-check the runs).
     """
     height, width = (int(v) for v in rle["size"])
     counts = rle["counts"]
-    if isinstance(counts, list):
-        runs = np.asarray(counts, dtype=np.int64)
-        if runs.size and runs.min() < 0:
-            raise InputError(path, f"{where}.counts", expected="non-negative run lengths",
-                             found=int(runs.min()))
-        if int(runs.sum()) != height * width:
-            raise InputError(path, f"{where}.counts",
-                             expected=f"runs summing to H*W = {height * width}",
-                             found=int(runs.sum()))
-        compressed = coco_mask.frPyObjects({"size": [height, width], "counts": counts},
-                                           height, width)
+    if isinstance(counts, str):
+        runs = _runs_of_compressed(counts, path=path, where=where)
     else:
+        runs = list(counts)
+    if runs and min(runs) < 0:
+        raise InputError(path, f"{where}.counts", expected="non-negative run lengths",
+                         found=min(runs))
+    if sum(runs) != height * width:
+        raise InputError(path, f"{where}.counts",
+                         expected=f"runs summing to H*W = {height * width}", found=sum(runs))
+    if isinstance(counts, str):
         compressed = {"size": [height, width], "counts": counts.encode("ascii")}
-        area = int(coco_mask.area(compressed))
-        if not 0 <= area <= height * width:
-            raise InputError(path, f"{where}.counts", expected="a valid COCO RLE string",
-                             found=f"area {area} for a {height}x{width} mask")
-    return coco_mask.decode(compressed).astype(bool)
+    else:
+        compressed = coco_mask.frPyObjects({"size": [height, width], "counts": runs},
+                                           height, width)
+    with warnings.catch_warnings():  # pycocotools' Cython __array__ predates NumPy 2
+        warnings.simplefilter("ignore", DeprecationWarning)
+        return coco_mask.decode(compressed).astype(bool)
 
 
 def segmentation_dict(segmentation: Segmentation) -> dict:
@@ -135,5 +135,32 @@ def read_segmentation(
     return Segmentation(instances=tuple(instances))
 
 
-def _dumps(segmentation: Segmentation) -> str:  # pragma: no cover - used in notebooks
-    return json.dumps(segmentation_dict(segmentation))
+def _runs_of_compressed(text: str, *, path: str | PathLike | None, where: str) -> list[int]:
+    """Run lengths of a COCO compressed RLE string (pycocotools ``rleFrString``).
+
+    Each run is a little-endian base-32 number in characters ``48 + value`` (bit 0x20 =
+    more characters follow, bit 0x10 of the last one = negative); from the third run on
+    the value is a difference to the run two places before.
+    """
+    runs: list[int] = []
+    position = 0
+    while position < len(text):
+        value, shift, more = 0, 0, True
+        while more:
+            if position >= len(text):
+                raise InputError(path, f"{where}.counts", expected="a complete COCO RLE "
+                                 "string", found="a string ending inside a number")
+            code = ord(text[position]) - 48
+            if not 0 <= code < 64:
+                raise InputError(path, f"{where}.counts", expected="COCO RLE characters "
+                                 "'0'..'o'", found=repr(text[position]))
+            value |= (code & 0x1F) << shift
+            more = bool(code & 0x20)
+            position += 1
+            shift += 5
+            if not more and code & 0x10:
+                value -= 1 << shift
+        if len(runs) > 2:
+            value += runs[-2]
+        runs.append(value)
+    return runs

@@ -16,6 +16,7 @@ Paper Sec. 7 ("Implementation"): the four range configurations of the evaluation
 from __future__ import annotations
 
 import json
+import math
 from dataclasses import dataclass, field, replace
 from os import PathLike
 from pathlib import Path
@@ -167,6 +168,9 @@ class RadarConfig:
             "adc_start_time_s": self.adc_start_time_s,
             "frame_period_s": self.frame_period_s,
             "tx_order": list(self.tx_order),
+            "rx_gain_db": self.rx_gain_db,
+            "n_frames": self.n_frames,
+            "iq_swap": self.iq_swap,
         }
 
     @classmethod
@@ -192,6 +196,17 @@ class RadarConfig:
                 path, "radar.config.tx_order", expected="list of integers", found=order
             )
         kwargs["tx_order"] = tuple(order)
+        for name, kind in _OPTIONAL_DICT_FIELDS.items():
+            if name in values:
+                value = values[name]
+                ok = isinstance(value, bool) if kind is bool else (
+                    isinstance(value, int | float) and not isinstance(value, bool)
+                )
+                if not ok:
+                    raise InputError(
+                        path, f"radar.config.{name}", expected=kind.__name__, found=value
+                    )
+                kwargs[name] = kind(value)
         try:
             return cls(**kwargs)
         except InputError as exc:
@@ -211,6 +226,9 @@ _DICT_FIELDS = {
 }
 
 
+_OPTIONAL_DICT_FIELDS = {"rx_gain_db": float, "n_frames": int, "iq_swap": bool}
+
+
 def _require(ok: bool, what: str, expected: object, found: object) -> None:
     if not ok:
         raise InputError(None, what, expected=expected, found=found)
@@ -224,7 +242,9 @@ def _preset(
 ) -> RadarConfig:
     """A cascade profile with TI's default timing around a given sampling window."""
     adc_start_time_s = 6e-6
-    ramp_end_time_s = adc_start_time_s + n_samples / sample_rate_hz + 1e-6
+    # rampEndTime is programmed in 10 ns steps (mmWave Studio writes it in us, 2 decimals).
+    ramp_end_us = math.ceil((adc_start_time_s + n_samples / sample_rate_hz + 1e-6) * 1e8) / 100
+    ramp_end_time_s = ramp_end_us / 1e6
     return RadarConfig(
         start_freq_hz=77e9,
         slope_hz_per_s=slope_hz_per_s,
@@ -260,9 +280,9 @@ PRESETS: dict[str, RadarConfig] = {
     "range-60m": _preset(slope_hz_per_s=25e12, sample_rate_hz=9.92e6, n_samples=512),
     # 30.0 cm, 120 m
     "range-120m": _preset(slope_hz_per_s=10e12, sample_rate_hz=8e6, n_samples=400),
-    # 60.0 cm (0.5996 m), 307 m... extended to 320 m with 533 > 512 samples is not
-    # allowed, so the 60 cm bucket trades 4 % of resolution: 62.5 cm bins to 320 m.
-    "range-320m": _preset(slope_hz_per_s=5e12, sample_rate_hz=32e6 / 3, n_samples=512),
+    # 60 cm to 320 m would need 533 > 512 samples, so this bucket trades 4 % of
+    # resolution: 62.5 cm bins to 319.7 m (digOutSampleRate is an integer in ksps).
+    "range-320m": _preset(slope_hz_per_s=5e12, sample_rate_hz=10.666e6, n_samples=512),
 }
 """Named configurations: TI's default cascade profile and the paper's range buckets."""
 
@@ -340,10 +360,10 @@ def read_mmwave_json(path: str | PathLike) -> RadarConfig:
             sample_rate_hz=num(prof, "digOutSampleRate", pwhere) * 1e3,
             n_samples=int(num(prof, "numAdcSamples", pwhere)),
             n_loops=int(num(frame, "numLoops", fwhere)),
-            idle_time_s=num(prof, "idleTimeConst_usec", pwhere) * 1e-6,
-            adc_start_time_s=num(prof, "adcStartTimeConst_usec", pwhere) * 1e-6,
-            ramp_end_time_s=num(prof, "rampEndTime_usec", pwhere) * 1e-6,
-            frame_period_s=num(frame, "framePeriodicity_msec", fwhere) * 1e-3,
+            idle_time_s=num(prof, "idleTimeConst_usec", pwhere) / 1e6,
+            adc_start_time_s=num(prof, "adcStartTimeConst_usec", pwhere) / 1e6,
+            ramp_end_time_s=num(prof, "rampEndTime_usec", pwhere) / 1e6,
+            frame_period_s=num(frame, "framePeriodicity_msec", fwhere) / 1e3,
             tx_order=tx_order,
             rx_gain_db=num(prof, "rxGain_dB", pwhere) if "rxGain_dB" in prof else 48.0,
             n_frames=int(num(frame, "numFrames", fwhere)) if "numFrames" in frame else 0,

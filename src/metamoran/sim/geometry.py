@@ -64,10 +64,11 @@ def heading_vector(yaw_rad: float) -> np.ndarray:
 
 
 def _as_rays(origins_m: np.ndarray, directions: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Both as (N, 3) (read-only broadcast views where one was a single vector)."""
     directions = np.atleast_2d(np.asarray(directions, dtype=np.float64))
-    origins_m = np.asarray(origins_m, dtype=np.float64)
-    origins_m = np.broadcast_to(origins_m, directions.shape)
-    return origins_m, directions
+    origins_m = np.atleast_2d(np.asarray(origins_m, dtype=np.float64))
+    shape = np.broadcast_shapes(origins_m.shape, directions.shape)
+    return np.broadcast_to(origins_m, shape), np.broadcast_to(directions, shape)
 
 
 def _vec3(value: object, name: str) -> np.ndarray:
@@ -580,9 +581,10 @@ def cast_rays(
     primitives_by_object : sequence of sequences of primitives
         Entry ``k`` holds the surfaces of object ``k``.
     origins_m : ndarray, shape (3,) or (N, 3)
-        Ray origins in the radar frame (one shared origin is much faster).
-    directions : ndarray, shape (N, 3)
-        Unit ray directions.
+        Ray origins in the radar frame.
+    directions : ndarray, shape (N, 3) or (3,)
+        Unit ray directions; a single (3,) vector means parallel rays (e.g. towards the
+        sun from many points).
     max_range_m : float, optional
         Hits beyond this distance are ignored.
 
@@ -599,39 +601,41 @@ def cast_rays(
     (the tests check this against brute force). Bounding-volume culling makes it fast:
     an object's primitives are only tested on the rays that pass through the sphere
     bounding its axis-aligned box no farther than the nearest hit so far, and each
-    primitive only on the rays through its own bounding sphere. A sphere test is one
-    dot product per ray, so a 1224 x 1024 render of ~50 primitives stays near a second.
+    primitive only on the rays through its own bounding sphere. When the rays share an
+    origin (a camera, a lidar) they are sorted once by elevation and an object's sphere
+    is only tested on the band of elevations it can subtend; parallel rays are sorted by
+    their offset across the common direction the same way. A 1224 x 1024 render of ~50
+    primitives then casts its rays in well under a second.
     """
-    directions = np.atleast_2d(np.asarray(directions, dtype=np.float64))
+    directions = np.asarray(directions, dtype=np.float64)
     origins_m = np.asarray(origins_m, dtype=np.float64)
-    shared_origin = origins_m.ndim == 1
-    if not shared_origin and origins_m.shape != directions.shape:
+    if directions.ndim == 1 and origins_m.ndim == 1:
+        directions = directions[None, :]
+    if directions.ndim == 2 and origins_m.ndim == 2 and origins_m.shape != directions.shape:
         raise ValueError(
-            f"origins_m must be (3,) or {directions.shape}, got {origins_m.shape}"
+            f"origins_m {origins_m.shape} and directions {directions.shape} differ"
         )
-    n_rays = len(directions)
+    n_rays = len(directions) if directions.ndim == 2 else len(origins_m)
+    bands = _RayBands(origins_m, directions)
     best_t = np.full(n_rays, float(max_range_m))
     best_object = np.full(n_rays, -1, dtype=np.int64)
     for object_index, primitives in enumerate(primitives_by_object):
         if len(primitives) == 0:
             continue
-        candidates = _rays_through_bounds(
-            _primitive_bounds(tuple(primitives)), origins_m, directions, best_t
-        )
+        candidates = bands.rays_through(_primitive_bounds(tuple(primitives)), best_t)
         if candidates.size == 0:
             continue
-        sub_origins = origins_m if shared_origin else origins_m[candidates]
-        sub_dirs = directions[candidates]
+        sub_origins = bands.origins_of(candidates)
+        sub_dirs = bands.directions_of(candidates)
         object_t = np.full(len(candidates), np.inf)
         for primitive in primitives:
-            inner = _rays_through_bounds(
-                primitive.bounds(), sub_origins, sub_dirs, object_t
-            )
+            inner = _rays_through_bounds(primitive.bounds(), sub_origins, sub_dirs, object_t)
             if inner.size == len(candidates):
                 np.minimum(object_t, primitive.intersect(sub_origins, sub_dirs), out=object_t)
             elif inner.size:
-                inner_origins = sub_origins if shared_origin else sub_origins[inner]
-                t = primitive.intersect(inner_origins, sub_dirs[inner])
+                inner_origins = sub_origins if sub_origins.ndim == 1 else sub_origins[inner]
+                inner_dirs = sub_dirs if sub_dirs.ndim == 1 else sub_dirs[inner]
+                t = primitive.intersect(inner_origins, inner_dirs)
                 object_t[inner] = np.minimum(object_t[inner], t)
         closer = object_t < best_t[candidates]
         best_t[candidates[closer]] = object_t[closer]
@@ -640,27 +644,111 @@ def cast_rays(
     return best_t, best_object
 
 
+class _RayBands:
+    """Rays sorted by one coordinate so a bounding sphere selects a contiguous band.
+
+    Shared origin: the key is the ray's ``z`` direction cosine (sine of elevation);
+    a sphere seen under angular radius ``a`` from elevation ``e`` only meets rays with
+    elevation in ``[e - a, e + a]``. Parallel rays: the key is the origin's offset
+    along an axis perpendicular to the common direction; a sphere of radius ``r`` only
+    meets rays within ``r`` of its centre along it. Otherwise no band: every ray.
+    """
+
+    _MIN_RAYS_FOR_SORT = 4096
+
+    def __init__(self, origins_m: np.ndarray, directions: np.ndarray) -> None:
+        self.origins_m = origins_m
+        self.directions = directions
+        self.mode = "all"
+        n_rays = len(directions) if directions.ndim == 2 else len(origins_m)
+        self.n_rays = n_rays
+        if n_rays < self._MIN_RAYS_FOR_SORT:
+            return
+        if origins_m.ndim == 1:
+            self.mode = "origin"
+            key = directions[:, 2]
+        elif directions.ndim == 1:
+            self.mode = "direction"
+            self.axis = _in_plane_axes(directions / np.linalg.norm(directions))[0]
+            key = origins_m @ self.axis
+        else:
+            return
+        self.order = np.argsort(key, kind="stable")  # near-sorted input: fast timsort
+        self.sorted_key = key[self.order]
+
+    def origins_of(self, rays: np.ndarray) -> np.ndarray:
+        return self.origins_m if self.origins_m.ndim == 1 else self.origins_m[rays]
+
+    def directions_of(self, rays: np.ndarray) -> np.ndarray:
+        return self.directions if self.directions.ndim == 1 else self.directions[rays]
+
+    def _band(self, center: np.ndarray, radius_m: float) -> np.ndarray | None:
+        """Indices of rays in the band of a sphere, None for all rays."""
+        if self.mode == "origin":
+            offset = center - self.origins_m
+            distance_m = float(np.linalg.norm(offset))
+            if distance_m <= radius_m:
+                return None
+            elevation = np.arcsin(np.clip(offset[2] / distance_m, -1.0, 1.0))
+            half_angle = np.arcsin(radius_m / distance_m)
+            low = np.sin(max(elevation - half_angle, -np.pi / 2))
+            high = np.sin(min(elevation + half_angle, np.pi / 2))
+        elif self.mode == "direction":
+            key = float(center @ self.axis)
+            low, high = key - radius_m, key + radius_m
+        else:
+            return None
+        start, stop = np.searchsorted(self.sorted_key, [low, high], side="left")
+        stop = np.searchsorted(self.sorted_key, high, side="right")
+        return self.order[start:stop]
+
+    def rays_through(self, bounds: tuple[np.ndarray, np.ndarray], limit_t: np.ndarray):
+        low, high = bounds
+        if not np.all(np.isfinite(low)) or not np.all(np.isfinite(high)):
+            return np.arange(self.n_rays)
+        center = (low + high) / 2
+        radius_m = float(np.linalg.norm(high - low) / 2) + 1e-6
+        band = self._band(center, radius_m)
+        if band is None:
+            band = np.arange(self.n_rays)
+        if band.size == 0:
+            return band
+        hit = _rays_through_bounds(
+            bounds, self.origins_of(band), self.directions_of(band), limit_t[band]
+        )
+        return band[hit]
+
+
 def _rays_through_bounds(
     bounds: tuple[np.ndarray, np.ndarray], origins_m: np.ndarray, directions: np.ndarray,
     limit_t: np.ndarray,
 ) -> np.ndarray:
     """Indices of rays that pass through the sphere around the box ``bounds`` nearer
-    than ``limit_t`` (a conservative test: it never drops a ray that hits the box)."""
+    than ``limit_t`` (a conservative test: it never drops a ray that hits the box).
+
+    ``origins_m`` or ``directions`` may be a single (3,) vector shared by all rays.
+    """
     low, high = bounds
+    n_rays = len(limit_t)
     if not np.all(np.isfinite(low)) or not np.all(np.isfinite(high)):
-        return np.arange(len(directions))
+        return np.arange(n_rays)
     center = (low + high) / 2
     radius_m = np.linalg.norm(high - low) / 2 + 1e-6
     to_center = center - origins_m
-    if origins_m.ndim == 1:
+    if to_center.ndim == 1:
         along_m = directions @ to_center
         distance2 = to_center @ to_center
+    elif directions.ndim == 1:
+        along_m = to_center @ directions
+        distance2 = np.einsum("ij,ij->i", to_center, to_center)
     else:
         along_m = np.einsum("ij,ij->i", directions, to_center)
         distance2 = np.einsum("ij,ij->i", to_center, to_center)
     miss2 = distance2 - along_m * along_m  # squared distance of the ray to the centre
     hit = (miss2 <= radius_m * radius_m) & (along_m + radius_m > 0)
     hit &= along_m - radius_m < limit_t
+    if hit.ndim == 0:
+        hit = np.full(n_rays, bool(hit))
     return np.flatnonzero(hit)
 
 

@@ -130,7 +130,7 @@ def element_gain_linear(
     Sec. 2.5, cosine-power patterns).
     """
     directions = np.asarray(directions, dtype=float)
-    x, y, z = directions[..., 0], directions[..., 1], directions[..., 2]
+    x, y = directions[..., 0], directions[..., 1]
     horizontal = np.hypot(x, y)
     with np.errstate(invalid="ignore", divide="ignore"):
         cos_az = np.where(horizontal > 0, y / np.maximum(horizontal, 1e-300), 0.0)

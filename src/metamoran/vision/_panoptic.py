@@ -3,10 +3,16 @@
 Mask2Former and DETR-panoptic both predict, for each of Q object queries, class logits
 (``num_labels + 1``, the last being "no object") and a low-resolution mask logit map.
 :class:`QueryPanopticSegmenter` runs such a model and merges the queries into
-non-overlapping instances exactly as transformers' ``compute_segments`` does, but on the
-real-image part of the model input: the processors pad the resized image at the bottom
-and right (``pixel_mask``), and the generic post-processing resizes padded masks to the
-image, which shifts them (Mask2Former's even first resizes every mask to 384 x 384).
+non-overlapping instances with the panoptic inference of the reference implementation
+(Detectron2's MaskFormer / Mask2Former ``panoptic_inference``; the paper used a
+Detectron2 panoptic model, Sec. 3.1), on the real-image part of the model input.
+
+transformers' own ``post_process_panoptic_segmentation`` differs in three ways that
+matter here: it thresholds the *score-weighted* mask probabilities, so a query with a
+class score below ``mask_threshold`` never has a mask; it gives every pixel to some
+query, even where no mask is confident; and it resizes the padded model input's masks
+onto the image (Mask2Former's even resizes them to 384 x 384 first), which shifts them
+when the processor padded the image at the bottom or right (``pixel_mask``).
 """
 
 from __future__ import annotations
@@ -33,12 +39,14 @@ class QueryPanopticSegmenter(Segmenter):
     device : {"auto", "cpu", "cuda"}
         Where to run; ``auto`` picks CUDA when available.
     score_threshold : float
-        Minimum class probability of a query to become an instance.
+        Minimum class probability of a query to become an instance (0.8, Detectron2's
+        ``OBJECT_MASK_THRESHOLD`` for MaskFormer / Mask2Former panoptic).
     mask_threshold : float
         Mask probability above which a pixel belongs to a query's mask.
     overlap_threshold : float
         Minimum fraction of a query's own mask that must survive the pixel-wise
-        competition with other queries for it to be kept.
+        competition with other queries for it to be kept (0.8, Detectron2's
+        ``OVERLAP_THRESHOLD``).
     keep_background : bool
         Keep sky, road, ground, water segments (:data:`labels.BACKGROUND_LABELS`).
     """
@@ -47,7 +55,7 @@ class QueryPanopticSegmenter(Segmenter):
     _model_types: tuple[str, ...] = ()
 
     def __init__(self, model_dir: str | Path, *, device: str = "auto",
-                 score_threshold: float = 0.5, mask_threshold: float = 0.5,
+                 score_threshold: float = 0.8, mask_threshold: float = 0.5,
                  overlap_threshold: float = 0.8, keep_background: bool = False) -> None:
         for option, value in (("score_threshold", score_threshold),
                               ("mask_threshold", mask_threshold),
@@ -86,10 +94,16 @@ class QueryPanopticSegmenter(Segmenter):
 
         Notes
         -----
-        Equivalent to transformers' ``post_process_panoptic_segmentation`` with no label
-        fusion, computed at the resolution the model saw (the resized image before
-        padding) and upsampled to H x W by nearest neighbour: the model has no detail
-        finer than its input, and the per-query masks never need H x W x Q memory.
+        Detectron2's panoptic inference (no fusion of stuff segments; see
+        :func:`_merge_queries`), computed at the resolution the model saw (the resized
+        image without its padding) and upsampled to H x W by nearest neighbour: the
+        model has no detail finer than its input, and the per-query masks never need
+        H x W x Q memory.
+
+        References
+        ----------
+        Cheng et al., "Per-Pixel Classification is Not All You Need for Semantic
+        Segmentation" (MaskFormer, NeurIPS 2021), panoptic inference; paper Sec. 3.1.
         """
         image = check_image_rgb(image_rgb)
         torch = import_torch()
@@ -125,12 +139,13 @@ def _merge_queries(class_logits: Any, mask_logits: Any, *, padded_hw: tuple[int,
                    overlap_threshold: float) -> tuple[np.ndarray, list[tuple[int, int, float]]]:
     """Merge query masks into a segment-id map (0 = none) on the valid input region.
 
-    Mirrors transformers' ``remove_low_and_no_objects`` + ``compute_segments``: keep
-    queries whose best class is not "no object" and whose probability exceeds
-    ``score_threshold``; upsample their mask probabilities (sigmoid of the logits)
-    bilinearly to the padded model input and crop its padding; give each pixel to the query maximising
-    ``score * mask_probability``; keep a query if its won pixels above
-    ``mask_threshold`` exist and cover more than ``overlap_threshold`` of its own mask.
+    Detectron2 ``panoptic_inference`` (MaskFormer / Mask2Former): keep queries whose
+    best class is not "no object" and whose probability exceeds ``score_threshold``;
+    upsample their mask probabilities (sigmoid of the logits) bilinearly to the padded
+    model input and crop its padding; give each pixel to the query maximising
+    ``score * mask_probability``; keep a query if the pixels it wins are at least
+    ``overlap_threshold`` of its own mask (probability >= ``mask_threshold``), and give
+    it the won pixels inside its own mask. Pixels no kept query claims stay 0.
     """
     torch = import_torch()
     probabilities = torch.softmax(class_logits.float(), dim=-1)
@@ -155,7 +170,7 @@ def _merge_queries(class_logits: Any, mask_logits: Any, *, padded_hw: tuple[int,
         own_area, won_area = int(own_mask.sum()), int(won.sum())
         if own_area == 0 or won_area == 0 or not bool(final_mask.any()):
             continue
-        if not won_area / own_area > overlap_threshold:
+        if won_area / own_area < overlap_threshold:
             continue
         segment_id = len(segments) + 1
         segment_map[final_mask.cpu().numpy()] = segment_id

@@ -29,6 +29,7 @@ __all__ = [
     "MODEL_DEPTH_ESTIMATORS",
     "load_segmenter",
     "load_depth_estimator",
+    "detect_kind",
 ]
 
 SEGMENTERS: dict[str, type[Segmenter]] = {
@@ -74,7 +75,11 @@ def load_segmenter(model_dir: str | Path, *, kind: str = "auto", device: str = "
     InputError
         If the directory holds no supported model.
     """
-    return _load(model_dir, kind, MODEL_SEGMENTERS, SEGMENTERS, device=device, **options)
+    if kind == "auto":
+        kind = detect_kind(model_dir, task="segmentation")
+    if kind not in MODEL_SEGMENTERS:
+        raise ValueError(f"kind must be 'auto' or one of {MODEL_SEGMENTERS}, got {kind!r}")
+    return SEGMENTERS[kind](model_dir, device=device, **options)
 
 
 def load_depth_estimator(model_dir: str | Path, *, kind: str = "auto", device: str = "auto",
@@ -91,21 +96,38 @@ def load_depth_estimator(model_dir: str | Path, *, kind: str = "auto", device: s
     **options
         Passed to the estimator (``assume_metric=True`` for DPT).
     """
-    return _load(model_dir, kind, MODEL_DEPTH_ESTIMATORS, DEPTH_ESTIMATORS, device=device,
-                 **options)
-
-
-def _load(model_dir: str | Path, kind: str, names: tuple[str, ...], table: dict,
-          **options: Any) -> Any:
     if kind == "auto":
-        kind = _kind_of(model_dir, names, table)
-    if kind not in names:
-        raise ValueError(f"kind must be 'auto' or one of {', '.join(names)}, got {kind!r}")
-    return table[kind](model_dir, **options)
+        kind = detect_kind(model_dir, task="depth")
+    if kind not in MODEL_DEPTH_ESTIMATORS:
+        raise ValueError(f"kind must be 'auto' or one of {MODEL_DEPTH_ESTIMATORS}, got {kind!r}")
+    return DEPTH_ESTIMATORS[kind](model_dir, device=device, **options)
 
 
-def _kind_of(model_dir: str | Path, names: tuple[str, ...], table: dict) -> str:
-    """The implementation whose accepted ``model_type`` is the directory's."""
+def detect_kind(model_dir: str | Path, *, task: str) -> str:
+    """The registry name of the implementation for a local model directory.
+
+    Parameters
+    ----------
+    model_dir : path-like
+        Directory with a transformers ``config.json``.
+    task : {"segmentation", "depth"}
+
+    Returns
+    -------
+    str
+        A name in :data:`MODEL_SEGMENTERS` or :data:`MODEL_DEPTH_ESTIMATORS`.
+
+    Raises
+    ------
+    InputError
+        If no implementation accepts the directory's ``model_type``.
+    """
+    if task == "segmentation":
+        names, table = MODEL_SEGMENTERS, SEGMENTERS
+    elif task == "depth":
+        names, table = MODEL_DEPTH_ESTIMATORS, DEPTH_ESTIMATORS
+    else:
+        raise ValueError(f"task must be 'segmentation' or 'depth', got {task!r}")
     model_type = read_model_type(model_dir)
     for name in names:
         if model_type in table[name]._model_types:

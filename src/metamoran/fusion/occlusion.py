@@ -1,0 +1,126 @@
+"""Partial occlusion: which instances hide part of an object, and which peak to take.
+
+References
+----------
+Paper Sec. 6.1: "For a known obstruction type, the obstruction can be detected as a
+target object and then removed as clutter ... In the case of an unknown obstruction, we
+instead fall back to segmentation masks ... If the mask corresponding to the
+object-of-interest is not distorted then it should be in the foreground, and we choose
+the closer peak. If the mask is distorted then we choose the peak further away."
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+from scipy import ndimage
+
+from ..types import CLUTTER_LABELS, OBJECT_LABELS, Instance
+
+__all__ = ["OcclusionAssessment", "assess_occlusion", "candidate_peaks", "choose_peak"]
+
+KNOWN_OCCLUDER_LABELS = OBJECT_LABELS + CLUTTER_LABELS
+"""Classes the pipeline can range (and so cancel) itself; anything else is unknown."""
+
+
+@dataclass(frozen=True)
+class OcclusionAssessment:
+    """What the masks say about an object's visibility.
+
+    ``truncated``: an instance adjacent to the object's mask lies in front of it (its
+    monocular depth is smaller), so the object's mask is cut: the object is behind.
+    ``in_front_of``: adjacent instances the object hides (the object is foreground).
+    """
+
+    truncated: bool
+    known_occluders: tuple[int, ...] = ()
+    unknown_occluders: tuple[int, ...] = ()
+    in_front_of: tuple[int, ...] = ()
+    notes: tuple[str, ...] = field(default_factory=tuple)
+
+
+def assess_occlusion(
+    target: Instance,
+    instances: tuple[Instance, ...],
+    mono_depth_m: np.ndarray,
+    *,
+    adjacency_px: int = 3,
+    depth_gap_m: float = 0.3,
+) -> OcclusionAssessment:
+    """Find instances adjacent to ``target`` and decide which side is in front.
+
+    Parameters
+    ----------
+    target : Instance
+    instances : tuple of Instance
+        All instances of the frame.
+    mono_depth_m : ndarray, shape (H, W)
+    adjacency_px : int, optional
+        Masks closer than this (dilation radius) are adjacent.
+    depth_gap_m : float, optional
+        Median monocular depths must differ by more than this (and by 3 %) to order
+        the pair; otherwise the pair is not an occlusion.
+
+    Returns
+    -------
+    OcclusionAssessment
+    """
+    grown = ndimage.binary_dilation(target.mask, iterations=adjacency_px)
+    target_depth = _median_depth(target.mask, mono_depth_m)
+    known, unknown, behind, notes = [], [], [], []
+    for other in instances:
+        if other.id == target.id or not np.any(grown & other.mask):
+            continue
+        other_depth = _median_depth(other.mask, mono_depth_m)
+        gap = max(depth_gap_m, 0.03 * target_depth)
+        if other_depth < target_depth - gap:
+            (known if other.label in KNOWN_OCCLUDER_LABELS else unknown).append(other.id)
+            notes.append(f"mask cut by {other.label} {other.id} in front "
+                         f"({other_depth:.1f} m vs {target_depth:.1f} m monocular)")
+        elif other_depth > target_depth + gap:
+            behind.append(other.id)
+    return OcclusionAssessment(bool(known or unknown), tuple(known), tuple(unknown),
+                               tuple(behind), tuple(notes))
+
+
+def candidate_peaks(
+    depths_m: np.ndarray, power: np.ndarray, *, relative_level: float = 0.5,
+    min_separation_m: float = 0.5,
+) -> np.ndarray:
+    """Depths of local maxima of P(d) within ``relative_level`` of its maximum."""
+    local = np.r_[False, (power[1:-1] >= power[:-2]) & (power[1:-1] >= power[2:]), False]
+    if power.size and np.argmax(power) in (0, power.size - 1):
+        local[np.argmax(power)] = True
+    strong = local & (power >= relative_level * power.max())
+    order = np.argsort(power[strong])[::-1]
+    chosen: list[float] = []
+    for d in depths_m[strong][order]:
+        if all(abs(d - c) >= min_separation_m for c in chosen):
+            chosen.append(float(d))
+    return np.sort(np.array(chosen))
+
+
+def choose_peak(
+    depths_m: np.ndarray, power: np.ndarray, occlusion: OcclusionAssessment
+) -> tuple[float, str]:
+    """d* with the foreground/background rule of Sec. 6.1.
+
+    Returns the chosen depth and why: the strongest peak without unknown adjacent
+    instances; the farthest strong candidate when the mask is cut by an unknown
+    occluder in front; the closest when the object hides an unknown instance behind.
+    """
+    best = float(depths_m[int(np.argmax(power))])
+    if occlusion.unknown_occluders:
+        peaks = candidate_peaks(depths_m, power)
+        return (float(peaks.max()) if peaks.size else best), "farther peak (mask truncated)"
+    if occlusion.in_front_of and not occlusion.truncated:
+        peaks = candidate_peaks(depths_m, power)
+        return (float(peaks.min()) if peaks.size else best), "closer peak (object in front)"
+    return best, "strongest peak"
+
+
+def _median_depth(mask: np.ndarray, depth_m: np.ndarray) -> float:
+    values = depth_m[mask]
+    values = values[np.isfinite(values) & (values > 0)]
+    return float(np.median(values)) if values.size else float("nan")

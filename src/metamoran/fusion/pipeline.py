@@ -1,0 +1,370 @@
+"""``run_pipeline``: one capture in, per-object depth and depth image out.
+
+Stages (timed in ``timing_s``): radar samples -> object spans and contours -> raw
+heatmaps (naive baseline) -> clutter cancellation outside the angles of interest ->
+per object: weak-reflection and known-occluder cancellation inside its span, matched
+filter P(d), d* with the occlusion rule, depth image -> moving objects (hook) -> result.
+
+Two hooks are single calls, for modules written separately:
+``metamoran.fusion.moving.moving_objects(capture, cube=cube, objects=objects)
+-> list[dict]`` (the ``moving`` list of result.json; it may give not-found objects a
+Doppler depth) and
+``metamoran.fusion.radar_only.run_radar_only(capture, cube=cube) -> list[ObjectResult]``
+(``mode: "radar_only"`` when the camera, its segmentation or its depth is missing).
+
+References
+----------
+Paper Sec. 4 (Algorithm 1), Sec. 4.2-4.3, Sec. 5 (Algorithm 2), Sec. 6.1.
+"""
+
+from __future__ import annotations
+
+import importlib
+import time
+from collections.abc import Callable
+from contextlib import contextmanager
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..types import OBJECT_LABELS, Capture, Instance
+from .baselines import monocular_depth, naive_fusion_depth
+from .clutter import CleanResult, cancel_clutter, cancel_peaks
+from .contour import CLASS_EXTENT_M, Contour, extract_contour
+from .geometry import AngularSpan, angular_span
+from .heatmap import Heatmap, range_azimuth_heatmap
+from .imaging import depth_image, reject_outliers, shifted_mono_points, sparse_radar_points
+from .matched_filter import MatchedFilterResult, depth_grid, matched_filter
+from .occlusion import OcclusionAssessment, assess_occlusion, choose_peak
+from .result import ObjectResult, PipelineResult
+from .template import ChannelSet, elevation_zero_channels, static_channel_data
+from .weak import WeakBounds, load_bounds
+
+__all__ = ["PipelineOptions", "run_pipeline"]
+
+
+@dataclass(frozen=True)
+class PipelineOptions:
+    """Options of :func:`run_pipeline` (defaults are the measured best, notes/fusion.md).
+
+    Parameters
+    ----------
+    object_ids : tuple of int, optional
+        Instances to range; default every car / person / stop sign. Other car and person
+        instances are then out-of-interest clutter.
+    coherent : bool
+        Coherent matched filter (trusts monocular relative phases) or non-coherent.
+    cancel_clutter : bool
+        Run the Sec. 4.2 cancellation outside the angles of interest.
+    use_weak_bounds : bool
+        Cancel in-span reflectors above the class bound (Sec. 4.3).
+    weak_bounds : WeakBounds, optional
+        Bounds table; default the shipped one.
+    min_depth_m, max_depth_m : float
+        Depth search interval (default max: 98 % of the radar's maximum range).
+    fov_deg : float
+        Half-width of the radar's azimuth field of view (MMWCAS antennas: about +-60
+        degrees, TI MMWCAS-RF-EVM user guide); spans fully outside are ``out_of_fov``.
+    max_contour_points : int
+        Contour thinned to this many points (the 86-element array resolves 1.4 degrees;
+        a car at 5 m spans ~50 degrees, so 120 points oversample every beam).
+    detection_threshold : float
+        Robust z-score of P(d*) over P's median required for ``ok``.
+    """
+
+    object_ids: tuple[int, ...] | None = None
+    coherent: bool = False
+    cancel_clutter: bool = True
+    use_weak_bounds: bool = True
+    weak_bounds: WeakBounds | None = None
+    min_depth_m: float = 1.0
+    max_depth_m: float | None = None
+    fov_deg: float = 60.0
+    max_contour_points: int = 120
+    detection_threshold: float = 6.0
+
+
+@dataclass
+class _Target:
+    instance: Instance
+    span: AngularSpan
+    contour: Contour | None
+    in_fov: bool
+
+
+class _Timer:
+    def __init__(self, progress: Callable[[str], None] | None) -> None:
+        self.timing: dict[str, float] = {}
+        self._progress = progress
+
+    @contextmanager
+    def stage(self, name: str):
+        if self._progress:
+            self._progress(f"{name} ...")
+        start = time.perf_counter()
+        yield
+        self.timing[name] = self.timing.get(name, 0.0) + time.perf_counter() - start
+
+
+def run_pipeline(
+    capture: Capture,
+    *,
+    options: PipelineOptions | None = None,
+    progress: Callable[[str], None] | None = None,
+) -> PipelineResult:
+    """Range and image every object of interest of a capture.
+
+    Parameters
+    ----------
+    capture : Capture
+        From :func:`metamoran.io.capture.load_capture` (or built in memory).
+    options : PipelineOptions, optional
+    progress : callable, optional
+        Called with a short message at the start of each stage (the CLI prints them).
+
+    Returns
+    -------
+    PipelineResult
+        ``mode`` ``"fusion"`` (or ``"radar_only"`` without camera information).
+    """
+    options = PipelineOptions() if options is None else options
+    timer = _Timer(progress)
+    start = time.perf_counter()
+    with timer.stage("radar"):
+        cube = _calibrated_cube(capture)
+        channels = elevation_zero_channels(capture.array)
+        samples = static_channel_data(cube, channels)
+    if not _has_vision(capture):
+        return _radar_only(capture, cube, timer, start)
+    with timer.stage("vision_geometry"):
+        targets = _targets(capture, options)
+    spacing = capture.array.element_spacing_m
+    with timer.stage("heatmap"):
+        raw_plain = range_azimuth_heatmap(
+            samples, capture.config, channels, element_spacing_m=spacing, window=False
+        )
+        before = range_azimuth_heatmap(samples, capture.config, channels,
+                                       element_spacing_m=spacing)
+    protected = [t.span for t in targets if t.in_fov]
+    with timer.stage("clutter"):
+        if options.cancel_clutter and protected:
+            clean = cancel_clutter(samples, capture.config, channels,
+                                   element_spacing_m=spacing, protected_spans=protected)
+        else:
+            clean = CleanResult(samples.copy(), stop_reason="disabled")
+        after = range_azimuth_heatmap(clean.residual, capture.config, channels,
+                                      element_spacing_m=spacing)
+    bounds = _bounds(options)
+    objects = []
+    for target in targets:
+        with timer.stage("objects"):
+            objects.append(_range_object(capture, target, targets, clean.residual, channels,
+                                         raw_plain, bounds, options))
+    with timer.stage("moving"):
+        moving = _moving(capture, cube, objects)
+    timer.timing["total"] = time.perf_counter() - start
+    return PipelineResult(
+        "fusion", objects, moving, timer.timing,
+        diagnostics={"heatmap_before": before, "heatmap_after": after,
+                     "clean_components": len(clean.components),
+                     "clean_stop": clean.stop_reason, "spans": protected},
+    )
+
+
+def _calibrated_cube(capture: Capture) -> np.ndarray:
+    cube = capture.radar_cube()
+    if capture.calibration is not None:
+        from ..radar.calibration import apply_calibration
+
+        cube = apply_calibration(cube, capture.calibration, capture.config)
+    return cube
+
+
+def _has_vision(capture: Capture) -> bool:
+    return all(x is not None for x in (capture.camera, capture.extrinsics,
+                                       capture.segmentation, capture.mono_depth_m))
+
+
+def _targets(capture: Capture, options: PipelineOptions) -> list[_Target]:
+    wanted = []
+    for inst in capture.segmentation.instances:
+        if options.object_ids is not None:
+            if inst.id in options.object_ids:
+                wanted.append(inst)
+        elif inst.label in OBJECT_LABELS:
+            wanted.append(inst)
+    fov_rad = np.radians(options.fov_deg)
+    targets = []
+    for inst in wanted:
+        if not np.any(inst.mask):
+            continue
+        span = angular_span(inst.mask, capture.mono_depth_m, capture.camera, capture.extrinsics)
+        in_fov = span.azimuth_max_rad > -fov_rad and span.azimuth_min_rad < fov_rad
+        contour = None
+        if in_fov:
+            span = AngularSpan(max(span.azimuth_min_rad, -fov_rad),
+                               min(span.azimuth_max_rad, fov_rad))
+            contour = extract_contour(
+                inst.mask, capture.mono_depth_m, capture.camera, capture.extrinsics,
+                label=inst.label, max_points=options.max_contour_points,
+            )
+        targets.append(_Target(inst, span, contour, in_fov))
+    return targets
+
+
+def _bounds(options: PipelineOptions) -> WeakBounds | None:
+    if not options.use_weak_bounds:
+        return None
+    return options.weak_bounds if options.weak_bounds is not None else load_bounds()
+
+
+def _range_object(
+    capture: Capture,
+    target: _Target,
+    targets: list[_Target],
+    residual: np.ndarray,
+    channels: ChannelSet,
+    raw_plain: Heatmap,
+    bounds: WeakBounds | None,
+    options: PipelineOptions,
+) -> ObjectResult:
+    inst = target.instance
+    result = ObjectResult(inst.id, inst.label, "not_found", azimuth_deg=tuple(target.span.to_deg()))
+    if not target.in_fov:
+        result.status = "out_of_fov"
+        result.notes.append(f"span {target.span.to_deg()} deg outside +-{options.fov_deg} deg")
+        return result
+    config, spacing = capture.config, capture.array.element_spacing_m
+    contour = target.contour
+    result.monocular_depth_m = monocular_depth(contour)
+    result.naive_fusion_depth_m = naive_fusion_depth(raw_plain, target.span,
+                                                     min_range_m=options.min_depth_m)
+    occlusion = assess_occlusion(inst, capture.segmentation.instances, capture.mono_depth_m)
+    result.notes.extend(occlusion.notes)
+    samples = residual
+    bound = bounds.for_label(inst.label) if bounds is not None else None
+    if bound is not None:
+        samples = _cancel_above_bound(samples, config, channels, spacing, target.span, bound)
+    samples = _cancel_known_occluders(capture, samples, channels, occlusion, target, targets,
+                                      options)
+    grid = depth_grid(config, min_depth_m=options.min_depth_m, max_depth_m=options.max_depth_m)
+    mf = matched_filter(samples, contour, config, channels, depths_m=grid,
+                        coherent=options.coherent)
+    depth, why = choose_peak(mf.depths_m, mf.power, occlusion)
+    depth = _refine_on_grid(mf, depth)
+    score = _robust_z(mf.power, mf.power[int(np.argmin(np.abs(mf.depths_m - depth)))])
+    result.confidence = float(1.0 / (1.0 + np.exp(-(score - options.detection_threshold) / 2)))
+    result.diagnostics.update({"matched_filter": mf, "score": score, "span": target.span})
+    if score < options.detection_threshold:
+        result.status = "occluded" if occlusion.truncated else "not_found"
+        result.notes.append(f"no significant P(d) peak (z = {score:.1f} < "
+                            f"{options.detection_threshold})")
+        return result
+    result.status, result.depth_m = "ok", float(depth)
+    result.notes.append(why)
+    extent = CLASS_EXTENT_M.get(inst.label, 3.0)
+    after = range_azimuth_heatmap(samples, config, channels, element_spacing_m=spacing)
+    z_plane = float(np.median(contour.points_m[contour.inlier, 2]))
+    sparse = sparse_radar_points(after, target.span, depth, extent_m=extent,
+                                 elevation_z_m=z_plane)
+    dense = shifted_mono_points(inst.mask, capture.mono_depth_m, capture.camera,
+                                capture.extrinsics, reference_range_m=contour.reference_range_m,
+                                depth_m=depth)
+    dense = reject_outliers(dense, depth_m=depth, extent_m=extent)
+    image = depth_image(sparse, dense)
+    result.points_m = image.points_m
+    result.diagnostics.update({"sparse_m": image.sparse_m, "dense_m": image.dense_m})
+    return result
+
+
+def _cancel_above_bound(samples, config, channels, spacing, span, bound) -> np.ndarray:
+    """Sec. 4.3: in-span reflectors stronger than the class bound are clutter."""
+
+    def region(heatmap: Heatmap) -> np.ndarray:
+        return span.contains(heatmap.azimuth_rad)
+
+    def threshold(heatmap: Heatmap, cells: np.ndarray) -> np.ndarray:
+        return np.repeat(bound.magnitude(heatmap.range_m)[:, None], heatmap.values.shape[1], 1)
+
+    return cancel_peaks(samples, config, channels, element_spacing_m=spacing, region=region,
+                        threshold=threshold, max_cycles=20).residual
+
+
+def _cancel_known_occluders(
+    capture: Capture,
+    samples: np.ndarray,
+    channels: ChannelSet,
+    occlusion: OcclusionAssessment,
+    target: _Target,
+    targets: list[_Target],
+    options: PipelineOptions,
+) -> np.ndarray:
+    """Sec. 6.1: range a known occluder with its own contour, cancel it in the span."""
+    config, spacing = capture.config, capture.array.element_spacing_m
+    for occluder_id in occlusion.known_occluders:
+        inst = next(i for i in capture.segmentation.instances if i.id == occluder_id)
+        contour = extract_contour(inst.mask, capture.mono_depth_m, capture.camera,
+                                  capture.extrinsics, label=inst.label,
+                                  max_points=options.max_contour_points)
+        grid = depth_grid(config, min_depth_m=options.min_depth_m,
+                          max_depth_m=options.max_depth_m)
+        occluder_depth = matched_filter(samples, contour, config, channels, depths_m=grid,
+                                        coherent=options.coherent).best_depth_m
+        extent = CLASS_EXTENT_M.get(inst.label, 3.0)
+
+        def region(heatmap: Heatmap) -> np.ndarray:
+            return target.span.contains(heatmap.azimuth_rad)
+
+        def threshold(heatmap: Heatmap, cells: np.ndarray, d=occluder_depth, e=extent):
+            rows = (heatmap.range_m >= d - 0.3) & (heatmap.range_m <= d + e)
+            level = np.where(rows, heatmap.noise_floor() * 10 ** (12 / 20), np.inf)
+            return np.repeat(level[:, None], heatmap.values.shape[1], 1)
+
+        samples = cancel_peaks(samples, config, channels, element_spacing_m=spacing,
+                               region=region, threshold=threshold, max_cycles=20).residual
+    return samples
+
+
+def _refine_on_grid(mf: MatchedFilterResult, depth_m: float) -> float:
+    """Parabolic interpolation of P(d) around the chosen grid depth."""
+    k = int(np.argmin(np.abs(mf.depths_m - depth_m)))
+    if 0 < k < mf.power.size - 1:
+        left, centre, right = mf.power[k - 1 : k + 2]
+        curvature = left - 2 * centre + right
+        if curvature < 0:
+            offset = float(np.clip(0.5 * (left - right) / curvature, -0.5, 0.5))
+            return float(mf.depths_m[k] + offset * (mf.depths_m[1] - mf.depths_m[0]))
+    return float(mf.depths_m[k])
+
+
+def _robust_z(power: np.ndarray, value: float) -> float:
+    median = float(np.median(power))
+    sigma = 1.4826 * float(np.median(np.abs(power - median)))
+    return (value - median) / max(sigma, 1e-12 * max(abs(median), 1e-30))
+
+
+def _optional(module: str):
+    try:
+        return importlib.import_module(module)
+    except ModuleNotFoundError as exc:
+        if exc.name == module:
+            return None
+        raise
+
+
+def _moving(capture: Capture, cube: np.ndarray, objects: list | None = None) -> list[dict]:
+    module = _optional("metamoran.fusion.moving")
+    if module is None:
+        return []
+    return list(module.moving_objects(capture, cube=cube, objects=objects))
+
+
+def _radar_only(capture: Capture, cube: np.ndarray, timer: _Timer, start: float):
+    module = _optional("metamoran.fusion.radar_only")
+    with timer.stage("radar_only"):
+        objects = [] if module is None else list(module.run_radar_only(capture, cube=cube))
+    with timer.stage("moving"):
+        moving = _moving(capture, cube)
+    timer.timing["total"] = time.perf_counter() - start
+    notes = {} if module is not None else {"note": "metamoran.fusion.radar_only not installed"}
+    return PipelineResult("radar_only", objects, moving, timer.timing, diagnostics=notes)

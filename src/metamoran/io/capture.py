@@ -1,0 +1,383 @@
+"""Load a capture bundle (CAPTURE_FORMAT.md) into a validated :class:`types.Capture`.
+
+A bundle is a directory with ``capture.json`` naming its parts: the radar data (an
+MMWCAS ``radar/`` folder or an ``adc.npy`` cube), and optionally the camera model and
+image, extrinsics, segmentation, monocular depth, lidar, ground truth and channel
+calibration. Every JSON document is checked against its schema in
+``metamoran/schemas/``; every array against the shape the contract gives. Bad input
+raises :class:`metamoran.errors.InputError` naming the file, the field, and expected
+against found.
+
+References
+----------
+docs/CAPTURE_FORMAT.md (the project's copy of the contract). Paper Sec. 7
+("Implementation"): radar, camera and lidar of one scene.
+"""
+
+from __future__ import annotations
+
+import json
+from importlib import resources
+from os import PathLike
+from pathlib import Path
+
+import jsonschema
+import numpy as np
+from PIL import Image
+
+from ..errors import InputError
+from ..radar.array import AntennaArray, mmwcas_array
+from ..radar.config import RadarConfig
+from ..types import CameraModel, Capture, Extrinsics, ObjectTruth
+from .mmwcas import open_mmwcas
+from .segmentation import read_segmentation
+
+__all__ = ["load_capture", "NpyFrames", "load_schema", "validate_json", "read_json_document"]
+
+CAPTURE_FORMAT_NAME = "metamoran.capture"
+"""``format`` of ``capture.json`` (CAPTURE_FORMAT.md)."""
+
+CAPTURE_FORMAT_VERSION = 1
+"""``version`` of ``capture.json`` this reader understands."""
+
+DEFAULT_FRAME_INDEX = 1
+"""Frame processed when ``radar.frame`` is absent: the TDA2's first frame is often bad."""
+
+ROTATION_TOLERANCE = 1e-6
+"""Largest |R R^T - I| entry and |det R - 1| accepted for an extrinsic rotation."""
+
+
+# --- JSON schemas -----------------------------------------------------------------------
+
+
+def load_schema(name: str) -> dict:
+    """The JSON Schema ``metamoran/schemas/<name>.json`` (capture, segmentation, truth,
+    radar_calibration, result)."""
+    text = resources.files("metamoran").joinpath("schemas", f"{name}.json").read_text()
+    return json.loads(text)
+
+
+def validate_json(doc: object, schema_name: str, *, path: str | PathLike | None) -> None:
+    """Check ``doc`` against schema ``schema_name``; raise the most relevant violation.
+
+    Raises
+    ------
+    InputError
+        One line: the file, the JSON location (``camera.K[1]``), expected vs found.
+    """
+    validator = jsonschema.Draft202012Validator(load_schema(schema_name))
+    error = jsonschema.exceptions.best_match(validator.iter_errors(doc))
+    if error is not None:
+        raise _schema_error(error, path)
+
+
+def read_json_document(path: str | PathLike, schema_name: str) -> dict:
+    """Read a JSON file and validate it against ``schema_name``."""
+    path = Path(path)
+    try:
+        doc = json.loads(path.read_text(encoding="utf-8"))
+    except FileNotFoundError:
+        raise InputError(path, f"{schema_name} file", expected="present",
+                         found="missing") from None
+    except IsADirectoryError:
+        raise InputError(path, f"{schema_name} file", expected="a file",
+                         found="a directory") from None
+    except (json.JSONDecodeError, UnicodeDecodeError) as exc:
+        raise InputError(path, "JSON", expected="valid JSON", found=str(exc)) from None
+    validate_json(doc, schema_name, path=path)
+    return doc
+
+
+def _json_location(parts) -> str:
+    text = ""
+    for part in parts:
+        text += f"[{part}]" if isinstance(part, int) else (f".{part}" if text else str(part))
+    return text or "document"
+
+
+def _short(value: object) -> str:
+    text = json.dumps(value) if not isinstance(value, str) else repr(value)
+    return text if len(text) <= 60 else text[:57] + "..."
+
+
+def _json_type(value: object) -> str:
+    names = {bool: "boolean", int: "integer", float: "number", str: "string",
+             list: "array", dict: "object", type(None): "null"}
+    return names.get(type(value), type(value).__name__)
+
+
+def _schema_error(error: jsonschema.ValidationError, path) -> InputError:
+    where = _json_location(error.absolute_path)
+    kind, rule, value = error.validator, error.validator_value, error.instance
+    if kind == "required":
+        missing = next((k for k in rule if isinstance(value, dict) and k not in value), rule)
+        name = f"{where}.{missing}" if error.absolute_path else str(missing)
+        return InputError(path, name, expected="present", found="missing")
+    if kind == "type":
+        expected = " or ".join(rule) if isinstance(rule, list) else rule
+        return InputError(path, where, expected=expected,
+                          found=f"{_json_type(value)} {_short(value)}")
+    if kind in ("minItems", "maxItems"):
+        return InputError(path, where, expected=f"{'>=' if kind == 'minItems' else '<='} "
+                          f"{rule} items", found=f"{len(value)} items")
+    if kind in ("const", "enum"):
+        return InputError(path, where, expected=_short(rule), found=_short(value))
+    if kind in ("minimum", "exclusiveMinimum", "maximum", "exclusiveMaximum"):
+        sign = {"minimum": ">=", "exclusiveMinimum": ">", "maximum": "<=",
+                "exclusiveMaximum": "<"}[kind]
+        return InputError(path, where, expected=f"{sign} {rule}", found=_short(value))
+    return InputError(path, where, expected=f"{kind} {_short(rule)}", found=_short(value))
+
+
+# --- adc.npy frames --------------------------------------------------------------------
+
+
+class NpyFrames:
+    """Frames of an ``adc.npy`` capture (a :class:`types.FrameSource`), memory-mapped.
+
+    The file holds complex64 (frames, loops, chirp slot, rx, samples); ``frame(i)``
+    returns (loops, tx, rx, samples) in TX-id order: TX ``t`` is slot
+    ``slot_of_tx[t]`` where ``tx_order[slot] = t``.
+    """
+
+    def __init__(self, path: Path, data: np.ndarray, config: RadarConfig) -> None:
+        self.path = path
+        self.config = config
+        self._data = data
+        self._slot_of_tx = np.argsort(np.asarray(config.tx_order))
+
+    @property
+    def n_frames(self) -> int:
+        return int(self._data.shape[0])
+
+    def frame(self, index: int) -> np.ndarray:
+        """Frame ``index``, complex64 (loops, tx, rx, samples), TX-id order."""
+        if isinstance(index, bool) or not isinstance(index, int | np.integer):
+            raise TypeError(f"frame index must be an integer, got {type(index).__name__}")
+        if not 0 <= index < self.n_frames:
+            raise InputError(self.path, "frame index", expected=f"0..{self.n_frames - 1}",
+                             found=int(index))
+        return np.ascontiguousarray(self._data[index][:, self._slot_of_tx])
+
+    def __len__(self) -> int:
+        return self.n_frames
+
+
+def _open_adc_npy(path: Path, config: RadarConfig, n_rx: int) -> NpyFrames:
+    if not path.is_file():
+        raise InputError(path, "radar data (adc.npy)", expected="present", found="missing")
+    try:
+        data = np.load(path, mmap_mode="r", allow_pickle=False)
+    except ValueError as exc:
+        raise InputError(path, "npy file", expected="a .npy array", found=str(exc)) from None
+    if data.dtype != np.complex64:
+        raise InputError(path, "dtype", expected="complex64", found=data.dtype)
+    expected = ("frames", config.n_loops, config.n_chirps_per_loop, n_rx, config.n_samples)
+    if data.ndim != 5 or tuple(data.shape[1:]) != expected[1:]:
+        raise InputError(path, "shape (frames, loops, tx, rx, samples)",
+                         expected=f"(frames, {', '.join(str(e) for e in expected[1:])})",
+                         found=tuple(data.shape))
+    return NpyFrames(path, data, config)
+
+
+def _check_tx_order_uses_array(config: RadarConfig, n_tx: int, path: Path) -> None:
+    if sorted(config.tx_order) != list(range(n_tx)):
+        raise InputError(path, "radar.config.tx_order",
+                         expected=f"each of TX 0..{n_tx - 1} once (one chirp per TX per loop)",
+                         found=list(config.tx_order))
+
+
+# --- the manifest's parts -------------------------------------------------------------
+
+
+def _resolve(root: Path, manifest: Path, relative: str, what: str) -> Path:
+    path = root / relative
+    if not path.exists():
+        raise InputError(path, what, expected=f"present (named in {manifest.name})",
+                         found="missing")
+    return path
+
+
+def _radar(root: Path, manifest: Path, radar: dict) -> tuple[RadarConfig, AntennaArray, object]:
+    data_path = _resolve(root, manifest, radar["data"], "radar data")
+    config, array = None, None
+    if "config" in radar:
+        where = radar["config"]
+        config = RadarConfig.from_dict(where, path=manifest)
+        if "tx_positions_m" in where and "rx_positions_m" in where:
+            spacing_m = float(where.get("element_spacing_m", 0.5 * config.wavelength_m))
+            array = AntennaArray(
+                tx_positions_m=np.asarray(where["tx_positions_m"], dtype=float),
+                rx_positions_m=np.asarray(where["rx_positions_m"], dtype=float),
+                element_spacing_m=spacing_m,
+            )
+    if data_path.suffix == ".npy":  # the schema requires config and positions here
+        _check_tx_order_uses_array(config, array.n_tx, manifest)
+        return config, array, _open_adc_npy(data_path, config, array.n_rx)
+    if radar["board"] != "mmwcas":
+        raise InputError(manifest, "radar.board", expected="mmwcas (for a radar/ folder)",
+                         found=radar["board"])
+    frames = open_mmwcas(data_path, config=config)
+    array = array if array is not None else mmwcas_array()
+    n_rx = frames.shape[2]
+    if array.n_rx != n_rx:
+        raise InputError(manifest, "radar.config.rx_positions_m",
+                         expected=f"{n_rx} RX (MMWCAS folder)", found=array.n_rx)
+    _check_tx_order_uses_array(frames.config, array.n_tx, manifest)
+    return frames.config, array, frames
+
+
+def _camera(root: Path, manifest: Path, doc: dict) -> tuple[CameraModel, np.ndarray | None]:
+    K = np.asarray(doc["K"], dtype=float)
+    if not (np.allclose(K[2], [0.0, 0.0, 1.0]) and K[0, 0] > 0 and K[1, 1] > 0
+            and K[1, 0] == 0):
+        raise InputError(manifest, "camera.K",
+                         expected="[[fx, s, cx], [0, fy, cy], [0, 0, 1]] with fx, fy > 0",
+                         found=K.tolist())
+    camera = CameraModel(K=K, dist=np.asarray(doc["dist"], dtype=float),
+                         width=int(doc["width"]), height=int(doc["height"]))
+    image = None
+    if "image" in doc:
+        image = _read_image(_resolve(root, manifest, doc["image"], "camera image"), camera)
+    return camera, image
+
+
+def _read_image(path: Path, camera: CameraModel) -> np.ndarray:
+    try:
+        with Image.open(path) as picture:
+            mode, size = picture.mode, picture.size
+            if mode != "RGB":
+                raise InputError(path, "image mode", expected="8-bit RGB", found=mode)
+            if size != (camera.width, camera.height):
+                raise InputError(path, "image size (width x height)",
+                                 expected=f"{camera.width}x{camera.height} (camera)",
+                                 found=f"{size[0]}x{size[1]}")
+            return np.asarray(picture, dtype=np.uint8).copy()
+    except OSError as exc:
+        raise InputError(path, "image", expected="a readable PNG", found=str(exc)) from None
+
+
+def _extrinsics(manifest: Path, doc: dict) -> Extrinsics:
+    rotation = np.asarray(doc["R"], dtype=float)
+    off_orthonormal = float(np.abs(rotation @ rotation.T - np.eye(3)).max())
+    det = float(np.linalg.det(rotation))
+    if off_orthonormal > ROTATION_TOLERANCE or abs(det - 1.0) > ROTATION_TOLERANCE:
+        raise InputError(manifest, "extrinsics.R",
+                         expected="a rotation (orthonormal, det +1)",
+                         found=f"max|R R^T - I| = {off_orthonormal:.3g}, det = {det:.6g}")
+    return Extrinsics(rotation=rotation, translation_m=np.asarray(doc["t_m"], dtype=float))
+
+
+def _load_npy(path: Path, what: str) -> np.ndarray:
+    try:
+        return np.load(path, allow_pickle=False)
+    except (ValueError, OSError) as exc:
+        raise InputError(path, what, expected="a .npy array", found=str(exc)) from None
+
+
+def _mono_depth(path: Path, camera: CameraModel | None) -> np.ndarray:
+    depth = _load_npy(path, "monocular depth")
+    if depth.dtype != np.float32:
+        raise InputError(path, "monocular depth dtype", expected="float32", found=depth.dtype)
+    expected = "2-D (H, W)" if camera is None else f"({camera.height}, {camera.width}) (camera)"
+    if depth.ndim != 2 or (camera is not None and depth.shape != (camera.height, camera.width)):
+        raise InputError(path, "monocular depth shape", expected=expected, found=depth.shape)
+    return depth
+
+
+def _lidar(path: Path) -> np.ndarray:
+    points = _load_npy(path, "lidar points")
+    if points.dtype != np.float32:
+        raise InputError(path, "lidar dtype", expected="float32", found=points.dtype)
+    if points.ndim != 2 or points.shape[1] != 3:
+        raise InputError(path, "lidar shape", expected="(N, 3)", found=points.shape)
+    return points
+
+
+_TRUTH_KEYS = ("id", "label", "depth_m", "los", "moving", "velocity_mps", "azimuth_deg")
+
+
+def _truth(path: Path) -> tuple[ObjectTruth, ...]:
+    doc = read_json_document(path, "truth")
+    objects = []
+    for entry in doc["objects"]:
+        objects.append(ObjectTruth(
+            id=int(entry["id"]), label=entry["label"], depth_m=float(entry["depth_m"]),
+            los=bool(entry["los"]), moving=bool(entry["moving"]),
+            velocity_mps=float(entry["velocity_mps"]),
+            azimuth_deg=(float(entry["azimuth_deg"][0]), float(entry["azimuth_deg"][1])),
+            extra={k: v for k, v in entry.items() if k not in _TRUTH_KEYS},
+        ))
+    return tuple(objects)
+
+
+# --- the public reader ------------------------------------------------------------------
+
+
+def load_capture(path: str | PathLike) -> Capture:
+    """Load and validate a capture bundle.
+
+    Parameters
+    ----------
+    path : path-like
+        The capture directory, or its ``capture.json``.
+
+    Returns
+    -------
+    Capture
+        Radar configuration, antenna array and lazy frames; optional parts (camera,
+        image, extrinsics, segmentation, monocular depth, lidar, truth, calibration)
+        are ``None`` when ``capture.json`` does not name them.
+
+    Raises
+    ------
+    InputError
+        Any violation of CAPTURE_FORMAT.md: manifest fields missing or of the wrong type,
+        a named file missing, radar files inconsistent (see
+        :func:`metamoran.io.mmwcas.open_mmwcas`), ``radar.frame`` out of range, image
+        not 8-bit RGB of the camera's size, depth not float32 (H, W) of the camera's
+        size, lidar not float32 (N, 3), a rotation that is not one.
+
+    Notes
+    -----
+    For an MMWCAS ``radar/`` folder the configuration comes from its ``*.mmwave.json``
+    and the array is :func:`metamoran.radar.array.mmwcas_array`. For ``adc.npy`` both
+    come from ``radar.config``; the cube's TX axis is in chirp-slot order there and is
+    returned in TX-id order by ``frames.frame``. Radar data stay memory-mapped.
+    """
+    path = Path(path)
+    manifest = path / "capture.json" if path.is_dir() else path
+    if not manifest.is_file():
+        raise InputError(manifest, "capture manifest", expected="capture.json",
+                         found="missing")
+    root = manifest.parent
+    doc = read_json_document(manifest, "capture")
+    config, array, frames = _radar(root, manifest, doc["radar"])
+    frame_index = int(doc["radar"].get("frame", DEFAULT_FRAME_INDEX))
+    if not 0 <= frame_index < frames.n_frames:
+        raise InputError(manifest, "radar.frame", expected=f"0..{frames.n_frames - 1}",
+                         found=frame_index)
+    camera = image = None
+    if "camera" in doc:
+        camera, image = _camera(root, manifest, doc["camera"])
+    parts: dict[str, object] = {}
+    if "extrinsics" in doc:
+        parts["extrinsics"] = _extrinsics(manifest, doc["extrinsics"])
+    if "segmentation" in doc:
+        seg_path = _resolve(root, manifest, doc["segmentation"], "segmentation")
+        shape = None if camera is None else (camera.height, camera.width)
+        parts["segmentation"] = read_segmentation(seg_path, image_shape=shape)
+    if "mono_depth" in doc:
+        parts["mono_depth_m"] = _mono_depth(
+            _resolve(root, manifest, doc["mono_depth"], "monocular depth"), camera)
+    if "lidar" in doc:
+        parts["lidar_m"] = _lidar(_resolve(root, manifest, doc["lidar"], "lidar points"))
+    if "truth" in doc:
+        parts["truth"] = _truth(_resolve(root, manifest, doc["truth"], "truth"))
+    if "calibration" in doc["radar"]:
+        from .radar_calibration import read_radar_calibration  # calibration's module
+
+        parts["calibration"] = read_radar_calibration(
+            _resolve(root, manifest, doc["radar"]["calibration"], "radar calibration"))
+    return Capture(root=root, config=config, array=array, frames=frames,
+                   frame_index=frame_index, camera=camera, image=image, **parts)

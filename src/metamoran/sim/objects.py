@@ -1,0 +1,746 @@
+"""Builders of scene objects: surfaces (sim-camera's geometry) plus radar scatterers.
+
+Each builder returns one :class:`metamoran.sim.scene.SceneObject` whose ``primitives``
+come from :mod:`metamoran.sim.geometry` (camera, lidar and radar occlusion) and whose
+``scatterers`` are this package's radar scattering centres
+(:mod:`metamoran.sim.scatterers`), evaluated for a radar at the origin. Positions are
+ground points (``z = ground_z_m``), yaw follows the azimuth convention (0 = heading
+away from the radar along +y), velocities are in the radar frame.
+
+Objects of interest: :func:`make_car` (~4.5 x 1.8 x 1.5 m), :func:`make_person`,
+:func:`make_stop_sign` (0.762 m octagon on a pole). Clutter: :func:`make_facade`,
+:func:`make_lamp_post`, :func:`make_fence`, :func:`make_tree`, :func:`make_wall`
+(long wall), :func:`make_train` (long metal body), :func:`make_cart` (partial occluder),
+:func:`make_ground`; parked cars and bystanders are :func:`make_car` /
+:func:`make_person` with ``of_interest=False``.
+
+RCS figures the models produce (REFERENCE.md §1, checked in ``tests/test_sim_radar*``):
+car 10-20 dBsm broadside, 5-10 dBsm end-on, person about -4 dBsm, lamp posts 10-20
+dBsm, facades 20-40 dBsm per resolution cell (corner-rich window recesses), stop sign
+strong only near normal incidence of its face.
+
+References
+----------
+Buhren & Yang, "Simulation of automotive radar target lists using a novel approach of
+object representation", IEEE IV 2006 (cars as a few aspect-dependent scattering
+centres: wheel housings, corners, panels); Schuler et al., "Extraction of virtual
+scattering centers of vehicles by ray-tracing simulations", IEEE TAP 2008;
+Chen, *The Micro-Doppler Effect in Radar* (2011), ch. 4 (walking-human kinematics);
+Nathanson, *Radar Design Principles*, constant-gamma clutter sigma0 = gamma sin(psi).
+Paper Sec. 7 (objects, clutter sources of the test sites).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from . import geometry
+from .scatterers import (
+    ScattererSet,
+    concat_scatterers,
+    curved_panel_scatterer,
+    cylinder_scatterers,
+    diffuse_scatterers,
+    facet_scatterers,
+    lobe_scatterers,
+)
+from .scene import SceneObject
+
+__all__ = [
+    "make_car",
+    "make_person",
+    "make_stop_sign",
+    "make_facade",
+    "make_lamp_post",
+    "make_fence",
+    "make_tree",
+    "make_wall",
+    "make_train",
+    "make_cart",
+    "make_ground",
+    "METAL_REFLECTIVITY",
+    "GLASS_REFLECTIVITY",
+    "SKIN_REFLECTIVITY",
+    "CONCRETE_REFLECTIVITY",
+    "WOOD_REFLECTIVITY",
+]
+
+_UP = np.array([0.0, 0.0, 1.0])
+
+METAL_REFLECTIVITY = 1.0
+"""|Gamma| of painted sheet metal / aluminium: a perfect conductor at 77 GHz."""
+GLASS_REFLECTIVITY = 0.5
+"""|Gamma| of ~5 mm laminated automotive glass at 77 GHz (eps_r ~ 6.5; slab reflection
+-6 dB; Kong, *Electromagnetic Wave Theory*, slab formula)."""
+SKIN_REFLECTIVITY = 0.6
+"""|Gamma| of human skin at 77 GHz (power reflectivity ~0.35, Alekseev & Ziskin,
+Bioelectromagnetics 2007); clothing is nearly transparent at mm-waves."""
+CONCRETE_REFLECTIVITY = 0.45
+"""|Gamma| of concrete/brick at normal incidence, 60-80 GHz (eps_r ~ 5-6; Langen et al.,
+"Reflection and transmission behaviour of building materials at 60 GHz", PIMRC 1994)."""
+WOOD_REFLECTIVITY = 0.3
+"""|Gamma| of moist wood / tree bark at 77 GHz (eps_r ~ 2.5-4)."""
+
+_PAINTED_METAL_SIGMA0 = 10 ** (-15 / 10)
+"""Diffuse sigma0 of car bodywork (panel gaps, trim, seams): -15 dB, an assumption at the
+level of the diffuse floor in Buhren & Yang's measured car patterns."""
+_CLOTHING_SIGMA0 = 10 ** (-20 / 10)
+"""Diffuse sigma0 of a clothed body (folds, buttons): -20 dB (assumption; keeps the
+person's total near -4 dBsm, within the -10..0 dBsm of REFERENCE.md §1)."""
+_BUILDING_SIGMA0 = 10 ** (-10 / 10)
+"""Diffuse sigma0 of brick/concrete facades near normal incidence at 77 GHz, -10 dB
+(Ulaby & Dobson-class values for rough man-made surfaces at mm-waves)."""
+_FOLIAGE_SIGMA0 = 10 ** (-10 / 10)
+"""Diffuse sigma0 of tree crowns at 77 GHz, about -10 dB (Ulaby & Dobson, trees)."""
+_MESH_SIGMA0 = 10 ** (-8 / 10)
+"""Diffuse sigma0 of wire mesh (fences, cart baskets), -8 dB: wires of a few mm at
+~5 cm pitch scatter strongly at lambda = 3.9 mm (assumption)."""
+_ASPHALT_GAMMA = 10 ** (-15 / 10)
+"""Constant-gamma parameter of asphalt at 77 GHz, -15 dB: sigma0 = gamma sin(psi) gives
+-25 dB at 6 deg and -33 dB at 1 deg grazing, as measured by Sarabandi et al.,
+"Millimeter-wave radar phenomenology of asphalt and concrete", IEEE TGRS 1997."""
+
+
+def _heading(yaw_rad: float) -> np.ndarray:
+    return geometry.heading_vector(yaw_rad)
+
+
+def _lateral(yaw_rad: float) -> np.ndarray:
+    """Unit vector to the right of the heading."""
+    return np.cross(_heading(yaw_rad), _UP)
+
+
+def _velocity(velocity_mps: object) -> np.ndarray:
+    v = np.zeros(3) if velocity_mps is None else np.asarray(velocity_mps, float).reshape(3)
+    return v
+
+
+def _diffuse_on(
+    primitives: tuple, *, spacing_m: float, sigma0: float, rng: np.random.Generator
+) -> ScattererSet:
+    samples = geometry.surface_points(primitives, spacing_m)
+    return diffuse_scatterers(
+        samples.points_m, samples.normals, samples.area_m2, sigma0=sigma0, rng=rng
+    )
+
+
+def _rect_facets(
+    center_m: np.ndarray, normal: np.ndarray, axis_u: np.ndarray, *, width_m: float,
+    height_m: float, spacing_m: float,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Square facets tiling a rectangle (centre, normal, width along ``axis_u``)."""
+    axis_v = np.cross(normal, axis_u)
+    nu = max(1, int(np.ceil(width_m / spacing_m)))
+    nv = max(1, int(np.ceil(height_m / spacing_m)))
+    du, dv = width_m / nu, height_m / nv
+    uu, vv = np.meshgrid((np.arange(nu) + 0.5) * du - width_m / 2,
+                         (np.arange(nv) + 0.5) * dv - height_m / 2)
+    points = center_m + uu.reshape(-1, 1) * axis_u + vv.reshape(-1, 1) * axis_v
+    return points, np.tile(normal, (len(points), 1)), np.full(len(points), du * dv)
+
+
+# --- objects of interest ---------------------------------------------------------------
+
+
+def make_car(
+    instance_id: int,
+    center_m: object,
+    *,
+    yaw_rad: float = 0.0,
+    velocity_mps: object = None,
+    wavelength_m: float,
+    rng: np.random.Generator,
+    of_interest: bool = True,
+    length_m: float = 4.5,
+    width_m: float = 1.8,
+    height_m: float = 1.5,
+    color_rgb: tuple[float, float, float] = (0.55, 0.1, 0.1),
+) -> SceneObject:
+    """A passenger car: body panels (GO), wheels, corners, plates, diffuse skin.
+
+    Parameters
+    ----------
+    instance_id : int
+        Scene id.
+    center_m : array_like, shape (3,)
+        Centre of the footprint on the ground.
+    yaw_rad : float
+        Heading (0 = driving away from the radar).
+    velocity_mps : array_like, shape (3,), optional
+        Constant velocity (zero: parked).
+    wavelength_m : float
+        Radar wavelength (``config.wavelength_m``).
+    rng : numpy.random.Generator
+        Phases of the diffuse and compact scatterers.
+    of_interest : bool
+        False for parked out-of-interest cars (clutter).
+    length_m, width_m, height_m : float
+        Size (sim-camera's :func:`~metamoran.sim.geometry.car_surfaces` boxes).
+    color_rgb : tuple
+        Paint colour for the camera.
+
+    Returns
+    -------
+    SceneObject
+        Label ``car``.
+
+    Notes
+    -----
+    Scattering centres (Buhren & Yang 2006; Schuler et al. 2008):
+
+    - four curved body panels (GO specular points, :func:`curved_panel_scatterer`):
+      door skins are nearly flat in plan (normal turns +-0.05 rad over the length,
+      radius 45 m) and gently curved in section (-0.1..+0.15 rad over 0.75 m, radius
+      3 m); front and rear are round (+-0.6 / +-0.5 rad across the width). Broadside
+      this gives pi R1 R2 ~ 26 dBsm far away (the broadside "flash") and ~13 dBsm at
+      4 m (finite-range GO: a near mirror), end-on ~7 dBsm;
+    - cabin glass (reflectivity 0.5) with tumblehome 0.2..0.5 rad, windscreen and rear
+      window ~1 rad: seldom specular from a ground-level radar;
+    - wheels (0 dBsm, cos^4 lobe about the side normal), wheel-housing cavities
+      (5 dBsm, cos^6), bumper corners (-5 dBsm), mirrors, grille and rear underbody;
+    - licence plates as PO facets (0.52 x 0.11 m, tilted 3 deg down, 0.3 mm emboss);
+    - diffuse painted-metal floor, sigma0 = -15 dB, on every face (0.25 m grid).
+    """
+    base = np.asarray(center_m, float)
+    heading, lateral = _heading(yaw_rad), _lateral(yaw_rad)
+    velocity = _velocity(velocity_mps)
+    primitives = geometry.car_surfaces(
+        base, yaw_rad, length_m=length_m, width_m=width_m, height_m=height_m
+    )
+    clearance_m, body_top_m = 0.15, 0.6 * height_m
+    body_mid_m = 0.5 * (clearance_m + body_top_m)
+    body_half_h = 0.5 * (body_top_m - clearance_m)
+    half_l, half_w = length_m / 2, width_m / 2
+    lam = wavelength_m
+    parts: list[ScattererSet] = []
+
+    def panel(center, normal, axis, hw, hh, tilt_h, tilt_v, refl=METAL_REFLECTIVITY):
+        parts.append(curved_panel_scatterer(
+            center, normal, axis, half_width_m=hw, half_height_m=hh,
+            horizontal_tilt_rad=tilt_h, vertical_tilt_rad=tilt_v, wavelength_m=lam,
+            reflectivity=refl,
+        ))
+
+    body_centre = base + _UP * body_mid_m
+    for side in (1.0, -1.0):
+        panel(body_centre + side * lateral * half_w, side * lateral, heading,
+              half_l, body_half_h, (-0.05, 0.05), (-0.1, 0.15))
+    panel(body_centre + heading * half_l, heading, lateral, half_w, body_half_h,
+          (-0.6, 0.6), (-0.2, 0.6))
+    panel(body_centre - heading * half_l, -heading, lateral, half_w, body_half_h,
+          (-0.5, 0.5), (-0.2, 0.5))
+    cabin_height = height_m - body_top_m
+    cabin_centre = base - heading * 0.05 * length_m + _UP * (body_top_m + cabin_height / 2)
+    for side in (1.0, -1.0):
+        panel(cabin_centre + side * lateral * 0.45 * width_m, side * lateral, heading,
+              0.275 * length_m, cabin_height / 2, (-0.15, 0.15), (0.2, 0.5),
+              GLASS_REFLECTIVITY)
+    panel(cabin_centre + heading * 0.275 * length_m, heading, lateral, 0.45 * width_m,
+          cabin_height / 2, (-0.3, 0.3), (0.9, 1.1), GLASS_REFLECTIVITY)
+    panel(cabin_centre - heading * 0.275 * length_m, -heading, lateral, 0.45 * width_m,
+          cabin_height / 2, (-0.3, 0.3), (0.7, 0.9), GLASS_REFLECTIVITY)
+
+    # compact features: wheels, housings, corners, mirrors, grille, underbody
+    wheel_z = 0.33
+    axle_x = half_l - 0.8
+    points, axes, peaks = [], [], []
+    for sl in (1.0, -1.0):
+        for sw in (1.0, -1.0):
+            centre = base + heading * sl * axle_x + lateral * sw * half_w + _UP * wheel_z
+            points += [centre, centre + _UP * 0.3]
+            axes += [sw * lateral, sw * lateral]
+            peaks += [(1.0, 4.0), (3.0, 6.0)]
+            corner = base + heading * sl * 0.97 * half_l + lateral * sw * 0.92 * half_w
+            points.append(corner + _UP * body_mid_m)
+            axes.append((sl * heading + sw * lateral) / np.sqrt(2))
+            peaks.append((0.3, 2.0))
+            mirror = base + heading * (half_l - 1.5) + lateral * sw * (half_w + 0.1)
+            points.append(mirror + _UP * (body_top_m + 0.1))
+            axes.append(heading)
+            peaks.append((0.3, 2.0))
+    points.append(base + heading * half_l + _UP * body_mid_m)
+    axes.append(heading)
+    peaks.append((2.0, 3.0))
+    points.append(base - heading * 0.8 * half_l + _UP * 0.3)
+    axes.append(-heading)
+    peaks.append((1.0, 2.0))
+    points, axes = np.array(points), np.array(axes)
+    for exponent in sorted({q for _, q in peaks}):
+        sel = np.array([q == exponent for _, q in peaks])
+        parts.append(lobe_scatterers(
+            points[sel], axes[sel], peak_rcs_m2=np.array([s for s, _ in peaks])[sel],
+            exponent=exponent, phase_rad=rng.uniform(0, 2 * np.pi, int(sel.sum())),
+        ))
+
+    # licence plates (PO facets), tilted 3 degrees downwards
+    for sl in (1.0, -1.0):
+        tilt = np.deg2rad(3.0)
+        normal = sl * heading * np.cos(tilt) - _UP * np.sin(tilt)
+        centre = base + heading * sl * (half_l + 0.005) + _UP * 0.5
+        pts, nrm, area = _rect_facets(centre, normal, lateral, width_m=0.52, height_m=0.11,
+                                      spacing_m=0.04)
+        parts.append(facet_scatterers(pts, nrm, area, wavelength_m=lam,
+                                      reflectivity=METAL_REFLECTIVITY, roughness_rms_m=3e-4))
+
+    parts.append(_diffuse_on(primitives, spacing_m=0.25, sigma0=_PAINTED_METAL_SIGMA0, rng=rng))
+    scatterers = concat_scatterers(parts).with_velocity(velocity)
+    return SceneObject(
+        instance_id=instance_id, label="car", primitives=primitives,
+        scatterers=scatterers, of_interest=of_interest, velocity_mps=velocity,
+        color_rgb=color_rgb,
+    )
+
+
+def make_person(
+    instance_id: int,
+    base_m: object,
+    *,
+    yaw_rad: float = 0.0,
+    velocity_mps: object = None,
+    wavelength_m: float,
+    rng: np.random.Generator,
+    of_interest: bool = True,
+    height_m: float = 1.75,
+    gait_phase: float | None = None,
+    color_rgb: tuple[float, float, float] = (0.2, 0.3, 0.6),
+) -> SceneObject:
+    """A standing or walking person: a specular point per body segment, diffuse clothing.
+
+    Parameters
+    ----------
+    instance_id : int
+        Scene id.
+    base_m : array_like, shape (3,)
+        Point between the feet, on the ground.
+    yaw_rad : float
+        Facing direction.
+    velocity_mps : array_like, shape (3,), optional
+        Walking velocity of the torso (zero: standing).
+    wavelength_m : float
+        Radar wavelength.
+    rng : numpy.random.Generator
+        Diffuse phases and the gait phase (if ``gait_phase`` is None).
+    of_interest : bool
+        False for bystanders (clutter).
+    height_m : float
+        Body height.
+    gait_phase : float, optional
+        Phase of the gait cycle in [0, 1) for a walking person.
+    color_rgb : tuple
+        Clothing colour.
+
+    Returns
+    -------
+    SceneObject
+        Label ``person``.
+
+    Notes
+    -----
+    Segments are sim-camera's cylinders (legs, torso, arms, neck, head); each returns a
+    GO specular point (:func:`curved_panel_scatterer`) with its horizontal radius from
+    the cylinder and a vertical radius of curvature of 1 m (limbs), 0.5 m (torso) or the
+    head's radius, skin reflectivity 0.6. The total is about -4 dBsm (REFERENCE.md §1:
+    pedestrians -10..0 dBsm). Walking: within a 50 ms frame the gait is frozen; limbs
+    move at the torso speed times (1 + 0.8 sin(2 pi phase)) for one leg and the
+    opposite for the other (arms +-0.5), Chen (2011) ch. 4 (Boulic model: limb speeds up
+    to ~2x the torso speed), which spreads a walker's Doppler over several bins.
+    """
+    base = np.asarray(base_m, float)
+    velocity = _velocity(velocity_mps)
+    primitives = geometry.person_surfaces(base, height_m=height_m, yaw_rad=yaw_rad)
+    walking = float(np.linalg.norm(velocity)) > 0
+    phase = rng.uniform() if gait_phase is None else float(gait_phase)
+    swing = np.sin(2 * np.pi * phase)
+    # segments of person_surfaces: leg, leg, torso, arm, arm, neck, head
+    vertical_radius_m = [1.0, 1.0, 0.5, 1.0, 1.0, 0.3, None]
+    speed_factor = [1 + 0.8 * swing, 1 - 0.8 * swing, 1.0, 1 - 0.5 * swing, 1 + 0.5 * swing,
+                    1.0, 1.0]
+    parts = []
+    for cylinder, r_v, factor in zip(primitives, vertical_radius_m, speed_factor, strict=True):
+        axis_point = cylinder.base_center_m + _UP * cylinder.height_m / 2
+        towards = -axis_point.copy()
+        towards[2] = 0.0
+        towards /= max(np.linalg.norm(towards), 1e-9)
+        radius = cylinder.radius_m
+        r_v = radius if r_v is None else r_v
+        half_h = cylinder.height_m / 2
+        half_arc = np.pi / 2 * radius
+        tilt_v = min(half_h / r_v, np.pi / 2)
+        segment = curved_panel_scatterer(
+            axis_point + towards * radius, towards, np.cross(_UP, towards),
+            half_width_m=half_arc, half_height_m=half_h,
+            horizontal_tilt_rad=(-np.pi / 2, np.pi / 2), vertical_tilt_rad=(-tilt_v, tilt_v),
+            wavelength_m=wavelength_m, reflectivity=SKIN_REFLECTIVITY,
+        )
+        parts.append(segment.with_velocity(velocity * (factor if walking else 1.0)))
+    parts.append(
+        _diffuse_on(primitives, spacing_m=0.1, sigma0=_CLOTHING_SIGMA0, rng=rng)
+        .with_velocity(velocity)
+    )
+    return SceneObject(
+        instance_id=instance_id, label="person", primitives=primitives,
+        scatterers=concat_scatterers(parts), of_interest=of_interest,
+        velocity_mps=velocity, color_rgb=color_rgb,
+    )
+
+
+def make_stop_sign(
+    instance_id: int,
+    base_m: object,
+    *,
+    yaw_rad: float = 0.0,
+    velocity_mps: object = None,
+    wavelength_m: float,
+    rng: np.random.Generator,
+    of_interest: bool = True,
+    color_rgb: tuple[float, float, float] = (0.8, 0.05, 0.05),
+) -> SceneObject:
+    """A stop sign: 0.762 m aluminium octagon (PO facets, both faces) on a steel pole.
+
+    Parameters
+    ----------
+    instance_id : int
+        Scene id.
+    base_m : array_like, shape (3,)
+        Foot of the pole on the ground.
+    yaw_rad : float
+        0 turns the face towards the radar (sim-camera's convention).
+    velocity_mps : array_like, optional
+        A carried or wheeled sign (paper Sec. 8.3); zero by default.
+    wavelength_m : float
+        Radar wavelength.
+    rng : numpy.random.Generator
+        Phases of the bracket scatterers.
+    of_interest : bool
+        Normally True.
+    color_rgb : tuple
+        Face colour.
+
+    Notes
+    -----
+    The face is 0.03 m PO facets (below the 0.09 m Fresnel zone at 4 m), so the
+    coherent sum is the plate's PO integral at any range: very strong within a fraction
+    of a degree of normal incidence (near field: a mirror, amplitude ~1/R), edge
+    diffraction otherwise. The face's centre is 2.48 m above the ground (MUTCD 2.1 m
+    bottom edge), so a radar 1 m above the ground sees it 20 deg off normal in elevation
+    at 4 m and 1.7 deg at 50 m. Retro-reflective sheeting is optical only. The pole is
+    PO cylinder segments (radius 0.03 m); the bracket two -15 dBsm lobes.
+    """
+    base = np.asarray(base_m, float)
+    velocity = _velocity(velocity_mps)
+    primitives = geometry.stop_sign_surfaces(base, yaw_rad)
+    plate, pole = primitives
+    samples = geometry.surface_points((plate,), 0.03)
+    parts = []
+    for side in (1.0, -1.0):
+        parts.append(facet_scatterers(
+            samples.points_m + side * plate.normal * 1e-3, side * samples.normals,
+            samples.area_m2, wavelength_m=wavelength_m, reflectivity=METAL_REFLECTIVITY,
+            roughness_rms_m=2e-4,
+        ))
+    parts.append(cylinder_scatterers(
+        pole.base_center_m, radius_m=pole.radius_m, height_m=pole.height_m,
+        wavelength_m=wavelength_m, segment_m=0.05, reflectivity=METAL_REFLECTIVITY,
+    ))
+    bracket = plate.center_m - plate.normal * 0.02
+    parts.append(lobe_scatterers(
+        np.array([bracket + _UP * 0.25, bracket - _UP * 0.25]), np.zeros((2, 3)),
+        peak_rcs_m2=10 ** (-15 / 10), exponent=0.0, phase_rad=rng.uniform(0, 2 * np.pi, 2),
+    ))
+    return SceneObject(
+        instance_id=instance_id, label="stop sign", primitives=primitives,
+        scatterers=concat_scatterers(parts).with_velocity(velocity), of_interest=of_interest,
+        velocity_mps=velocity, color_rgb=color_rgb,
+    )
+
+
+# --- clutter ------------------------------------------------------------------------
+
+
+def make_facade(
+    instance_id: int,
+    center_m: object,
+    *,
+    width_m: float = 20.0,
+    height_m: float = 10.0,
+    depth_m: float = 8.0,
+    yaw_rad: float = 0.0,
+    wavelength_m: float,
+    rng: np.random.Generator,
+    window_pitch_m: float = 3.0,
+    floor_height_m: float = 3.2,
+    color_rgb: tuple[float, float, float] = (0.6, 0.55, 0.5),
+) -> SceneObject:
+    """A building facade: flat wall (GO mirror), window recesses (corners), rough surface.
+
+    Notes
+    -----
+    - wall face: flat GO panel, concrete reflectivity 0.45 (a mirror return pi R^2
+      |Gamma|^2 when the foot of the perpendicular from the radar is on the wall);
+    - each window (pitch 3 m, one row per 3.2 m floor) is recessed: its four inner
+      corners are trihedral-like reflectors sigma = 12 pi a^4 / lambda^2 with a drawn in
+      5-12 cm (11-26 dBsm), cos^2 lobes about the wall normal; window glass a GO panel;
+    - diffuse brick/concrete sigma0 = -10 dB on a 0.6 m grid.
+    A 20 m facade at 20-40 m then holds 20-40 dBsm in the strongest resolution cells
+    (REFERENCE.md §1).
+    """
+    base = np.asarray(center_m, float)
+    primitives = geometry.facade_surfaces(base, width_m=width_m, height_m=height_m,
+                                          depth_m=depth_m, yaw_rad=yaw_rad)
+    normal = -_heading(yaw_rad)
+    along = np.cross(_UP, normal)
+    lam = wavelength_m
+    parts = [curved_panel_scatterer(
+        base + _UP * height_m / 2, normal, along, half_width_m=width_m / 2,
+        half_height_m=height_m / 2, wavelength_m=lam, reflectivity=CONCRETE_REFLECTIVITY,
+    )]
+    n_cols = max(1, int(width_m // window_pitch_m))
+    n_rows = max(1, int(height_m // floor_height_m))
+    corners, sizes = [], []
+    for col in range(n_cols):
+        u = (col + 0.5) * width_m / n_cols - width_m / 2
+        for row in range(n_rows):
+            z = row * floor_height_m + 1.0
+            centre = base + along * u + _UP * (z + 0.7)
+            parts.append(curved_panel_scatterer(
+                centre, normal, along, half_width_m=0.6, half_height_m=0.7,
+                wavelength_m=lam, reflectivity=GLASS_REFLECTIVITY,
+            ))
+            for su in (-1, 1):
+                for sv in (-1, 1):
+                    corners.append(centre + along * su * 0.6 + _UP * sv * 0.7)
+                    sizes.append(rng.uniform(0.05, 0.12))
+    if corners:
+        a = np.array(sizes)
+        parts.append(lobe_scatterers(
+            np.array(corners), np.tile(normal, (len(corners), 1)),
+            peak_rcs_m2=12 * np.pi * a**4 / lam**2, exponent=2.0,
+            phase_rad=rng.uniform(0, 2 * np.pi, len(corners)),
+        ))
+    parts.append(_diffuse_on(primitives, spacing_m=0.6, sigma0=_BUILDING_SIGMA0, rng=rng))
+    return SceneObject(instance_id=instance_id, label="building", primitives=primitives,
+                       scatterers=concat_scatterers(parts), color_rgb=color_rgb)
+
+
+def make_lamp_post(
+    instance_id: int,
+    base_m: object,
+    *,
+    height_m: float = 6.0,
+    radius_m: float = 0.1,
+    yaw_rad: float = 0.0,
+    wavelength_m: float,
+    rng: np.random.Generator,
+    color_rgb: tuple[float, float, float] = (0.35, 0.35, 0.38),
+) -> SceneObject:
+    """A steel lamp post: PO cylinder segments, base flange and lamp head (label ``pole``).
+
+    A 0.1 m-radius pole is a near-field line source at 5-60 m: its coherent return is
+    the pole's Fresnel zone, pi a R-like, about 10-20 dBsm (REFERENCE.md §1). The base
+    (door, flange bolts) adds a 5 dBsm lobe and the lamp head a 0 dBsm one.
+    """
+    base = np.asarray(base_m, float)
+    primitives = geometry.lamp_post_surfaces(base, height_m=height_m, radius_m=radius_m,
+                                             yaw_rad=yaw_rad)
+    parts = [cylinder_scatterers(base, radius_m=radius_m, height_m=height_m,
+                                 wavelength_m=wavelength_m, segment_m=0.1)]
+    head = base + _heading(yaw_rad) * 1.2 + _UP * (height_m - 0.2)
+    parts.append(lobe_scatterers(
+        np.array([base + _UP * 0.4, head]), np.zeros((2, 3)),
+        peak_rcs_m2=np.array([10 ** 0.5, 1.0]), exponent=0.0,
+        phase_rad=rng.uniform(0, 2 * np.pi, 2),
+    ))
+    return SceneObject(instance_id=instance_id, label="pole", primitives=primitives,
+                       scatterers=concat_scatterers(parts), color_rgb=color_rgb)
+
+
+def make_fence(
+    instance_id: int,
+    start_m: object,
+    end_m: object,
+    *,
+    height_m: float = 1.2,
+    wavelength_m: float,
+    rng: np.random.Generator,
+    color_rgb: tuple[float, float, float] = (0.45, 0.45, 0.42),
+) -> SceneObject:
+    """A metal fence: steel posts (PO cylinders) and wire-mesh panels (diffuse, -8 dB)."""
+    primitives = geometry.fence_surfaces(start_m, end_m, height_m=height_m)
+    parts = []
+    for primitive in primitives:
+        if isinstance(primitive, geometry.Cylinder):
+            parts.append(cylinder_scatterers(
+                primitive.base_center_m, radius_m=primitive.radius_m,
+                height_m=primitive.height_m, wavelength_m=wavelength_m, segment_m=0.15,
+            ))
+    panels = tuple(p for p in primitives if isinstance(p, geometry.Plate))
+    parts.append(_diffuse_on(panels, spacing_m=0.4, sigma0=_MESH_SIGMA0, rng=rng))
+    return SceneObject(instance_id=instance_id, label="fence", primitives=primitives,
+                       scatterers=concat_scatterers(parts), color_rgb=color_rgb)
+
+
+def make_wall(
+    instance_id: int,
+    start_m: object,
+    end_m: object,
+    *,
+    height_m: float = 2.5,
+    wavelength_m: float,
+    rng: np.random.Generator,
+    color_rgb: tuple[float, float, float] = (0.55, 0.52, 0.48),
+) -> SceneObject:
+    """A long concrete wall (label ``wall``): flat GO panels per 5 m plus diffuse -10 dB."""
+    start, end = np.asarray(start_m, float), np.asarray(end_m, float)
+    span = end - start
+    length_m = float(np.linalg.norm(span[:2]))
+    along = np.array([span[0], span[1], 0.0]) / length_m
+    normal = np.cross(_UP, along)
+    if normal @ (-(start + end) / 2) < 0:  # face the radar
+        normal = -normal
+    centre = (start + end) / 2 + _UP * height_m / 2
+    plate = geometry.Plate(centre, normal, length_m, height_m)
+    primitives = (plate,)
+    n_panels = max(1, int(np.ceil(length_m / 5.0)))
+    parts = []
+    for k in range(n_panels):
+        c = start + along * (k + 0.5) * length_m / n_panels + _UP * height_m / 2
+        parts.append(curved_panel_scatterer(
+            c, normal, along, half_width_m=length_m / n_panels / 2, half_height_m=height_m / 2,
+            wavelength_m=wavelength_m, reflectivity=CONCRETE_REFLECTIVITY,
+        ))
+    parts.append(_diffuse_on(primitives, spacing_m=0.6, sigma0=_BUILDING_SIGMA0, rng=rng))
+    return SceneObject(instance_id=instance_id, label="wall", primitives=primitives,
+                       scatterers=concat_scatterers(parts), color_rgb=color_rgb)
+
+
+def make_train(
+    instance_id: int,
+    center_m: object,
+    *,
+    yaw_rad: float = 0.0,
+    length_m: float = 25.0,
+    wavelength_m: float,
+    rng: np.random.Generator,
+    color_rgb: tuple[float, float, float] = (0.3, 0.35, 0.4),
+) -> SceneObject:
+    """A parked rail car (label ``train``): a long metal box with ribbed sides.
+
+    The side is a GO metal panel per 2.5 m rib section (slight curvature +-0.05 rad),
+    with door/rib corners every 2.5 m (0-10 dBsm lobes) and bogies (10 dBsm), plus the
+    painted-metal diffuse floor.
+    """
+    base = np.asarray(center_m, float)
+    width_m, height_m = 3.0, 3.8
+    body = geometry.Box(base + _UP * (0.9 + height_m / 2), (length_m, width_m, height_m),
+                        yaw_rad)
+    primitives = (body,)
+    heading, lateral = _heading(yaw_rad), _lateral(yaw_rad)
+    side = lateral if lateral @ (-base) > 0 else -lateral
+    parts = []
+    n_ribs = max(1, int(length_m // 2.5))
+    corners = []
+    for k in range(n_ribs):
+        u = (k + 0.5) * length_m / n_ribs - length_m / 2
+        c = base + heading * u + side * width_m / 2 + _UP * (0.9 + height_m / 2)
+        parts.append(curved_panel_scatterer(
+            c, side, heading, half_width_m=length_m / n_ribs / 2, half_height_m=height_m / 2,
+            horizontal_tilt_rad=(-0.05, 0.05), vertical_tilt_rad=(-0.1, 0.1),
+            wavelength_m=wavelength_m,
+        ))
+        corners.append(c + heading * length_m / n_ribs / 2)
+    corners = np.array(corners)
+    parts.append(lobe_scatterers(
+        corners, np.tile(side, (len(corners), 1)),
+        peak_rcs_m2=10 ** rng.uniform(0.0, 1.0, len(corners)), exponent=2.0,
+        phase_rad=rng.uniform(0, 2 * np.pi, len(corners)),
+    ))
+    bogies = np.array([base + heading * s * (length_m / 2 - 3) + side * width_m / 2
+                       + _UP * 0.5 for s in (-1, 1)])
+    parts.append(lobe_scatterers(bogies, np.tile(side, (2, 1)), peak_rcs_m2=10.0,
+                                 exponent=2.0, phase_rad=rng.uniform(0, 2 * np.pi, 2)))
+    parts.append(_diffuse_on(primitives, spacing_m=0.6, sigma0=_PAINTED_METAL_SIGMA0, rng=rng))
+    return SceneObject(instance_id=instance_id, label="train", primitives=primitives,
+                       scatterers=concat_scatterers(parts), color_rgb=color_rgb)
+
+
+def make_tree(
+    instance_id: int,
+    base_m: object,
+    *,
+    wavelength_m: float,
+    rng: np.random.Generator,
+    trunk_height_m: float = 2.5,
+    trunk_radius_m: float = 0.15,
+    crown_radius_m: float = 1.5,
+    color_rgb: tuple[float, float, float] = (0.2, 0.45, 0.15),
+) -> SceneObject:
+    """A tree (label ``tree``): wooden trunk (PO cylinder, |Gamma| 0.3), crown diffuse -10 dB."""
+    base = np.asarray(base_m, float)
+    primitives = geometry.tree_surfaces(base, trunk_height_m=trunk_height_m,
+                                        trunk_radius_m=trunk_radius_m,
+                                        crown_radius_m=crown_radius_m)
+    trunk, crown = primitives
+    parts = [cylinder_scatterers(base, radius_m=trunk_radius_m, height_m=trunk_height_m,
+                                 wavelength_m=wavelength_m, reflectivity=WOOD_REFLECTIVITY),
+             _diffuse_on((crown,), spacing_m=0.4, sigma0=_FOLIAGE_SIGMA0, rng=rng)]
+    return SceneObject(instance_id=instance_id, label="tree", primitives=primitives,
+                       scatterers=concat_scatterers(parts), color_rgb=color_rgb)
+
+
+def make_cart(
+    instance_id: int,
+    base_m: object,
+    *,
+    yaw_rad: float = 0.0,
+    wavelength_m: float,
+    rng: np.random.Generator,
+    color_rgb: tuple[float, float, float] = (0.7, 0.7, 0.72),
+) -> SceneObject:
+    """A shopping cart (label ``cart``), the paper's partial occluder (Sec. 6.1).
+
+    Wire-mesh basket (diffuse -8 dB), legs and handle (PO cylinders / lobes). For radar
+    occlusion a cart is partly transparent: see ``OCCLUSION_LOSS_DB_BY_LABEL`` in
+    :mod:`metamoran.sim.radar_signal`.
+    """
+    base = np.asarray(base_m, float)
+    primitives = geometry.cart_surfaces(base, yaw_rad)
+    basket = primitives[0]
+    parts = [_diffuse_on((basket,), spacing_m=0.1, sigma0=_MESH_SIGMA0, rng=rng)]
+    for leg in primitives[1:5]:
+        parts.append(cylinder_scatterers(leg.base_center_m, radius_m=leg.radius_m,
+                                         height_m=leg.height_m, wavelength_m=wavelength_m,
+                                         segment_m=0.1))
+    return SceneObject(instance_id=instance_id, label="cart", primitives=primitives,
+                       scatterers=concat_scatterers(parts), color_rgb=color_rgb)
+
+
+def make_ground(
+    instance_id: int,
+    *,
+    ground_z_m: float,
+    max_range_m: float,
+    rng: np.random.Generator,
+    min_range_m: float = 1.5,
+    half_fov_rad: float = np.deg2rad(75.0),
+    n_points: int = 1500,
+) -> SceneObject:
+    """Asphalt ground clutter (label ``ground``, no primitives: the scene's plane).
+
+    ``n_points`` random patches over the annular sector in front of the radar, each
+    standing for an equal share of its area, with the constant-gamma law
+    sigma0 = gamma sin(psi), gamma = -15 dB (psi the grazing angle) and random phase.
+    Patches are spread uniformly in log-range so every range holds a similar number of
+    them (each standing for area proportional to R^2), then area-weighted exactly.
+    """
+    log_r = rng.uniform(np.log(min_range_m), np.log(max_range_m), n_points)
+    r = np.exp(log_r)
+    az = rng.uniform(-half_fov_rad, half_fov_rad, n_points)
+    points = np.column_stack([r * np.sin(az), r * np.cos(az), np.full(n_points, ground_z_m)])
+    # area per point: sector area density r dr daz over a log-uniform density in r
+    d_log_r = np.log(max_range_m / min_range_m)
+    area = r**2 * d_log_r * 2 * half_fov_rad / n_points
+    grazing = np.arctan2(-ground_z_m, r)
+    sigma = _ASPHALT_GAMMA * np.sin(grazing) * area
+    amplitude = np.sqrt(sigma) * np.exp(1j * rng.uniform(0, 2 * np.pi, n_points))
+    return SceneObject(instance_id=instance_id, label="ground", primitives=(),
+                       scatterers=ScattererSet(points, amplitude), color_rgb=(0.3, 0.3, 0.3))

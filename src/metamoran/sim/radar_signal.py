@@ -1,0 +1,523 @@
+"""Closed-form FMCW IF samples of the MMWCAS cascade for a set of point scatterers.
+
+:func:`simulate_frames` turns a :class:`~metamoran.sim.scatterers.ScattererSet` into
+radar cubes (frames, loops, tx, rx, samples), complex64, TX in TX-id order (as
+:class:`metamoran.types.FrameSource` returns them), in ADC counts:
+
+- the IF tone of every scatterer on every virtual channel from the EXACT bistatic path
+  tau = (|p - tx| + |p - rx|) / c: s(t) = A exp(+j 2 pi (f0 tau + S tau t - S tau^2 / 2)),
+  t from the ADC start, f0 = ``config.adc_start_freq_hz`` (REFERENCE.md §1);
+- TDM timing: TX i's chirp of loop l starts at ``(l * n_slots + slot_of_tx[i]) *
+  chirp_period_s`` after the frame start; moving scatterers are placed at their
+  position at each chirp's ADC start and their range rate adds the Doppler shift
+  f0 dtau/dt to the beat frequency within the chirp;
+- amplitude from the radar equation per path (:mod:`metamoran.sim.link_budget`: TX
+  power, element pattern towards the scatterer for the TX and the RX, lambda, RCS,
+  1/(R_t R_r)), thermal noise kT0 F fs, receiver gain to counts, int16 quantisation
+  with clipping;
+- optional per-channel gain/phase/delay mismatch (what TI's calibration removes).
+
+:func:`simulate_scene` adds the scene-level steps: gathering every object's scatterers
+and attenuating those hidden behind another surface (radar occlusion).
+
+References
+----------
+REFERENCE.md §1 (IF convention, TDM order, channel calibration); paper Sec. 3 (FMCW
+primer), Sec. 8.3 (long range with Doppler).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from math import factorial
+
+import numpy as np
+
+from ..constants import SPEED_OF_LIGHT_M_PER_S
+from ..radar.array import AntennaArray, mmwcas_array
+from ..radar.config import RadarConfig
+from .link_budget import (
+    DEFAULT_LINK_BUDGET,
+    LinkBudget,
+    counts_per_sqrt_watt,
+    element_gain_linear,
+    noise_std_counts,
+    radar_equation_amplitude_sqrt_w,
+)
+from .scatterers import ScattererSet, concat_scatterers
+
+__all__ = [
+    "ChannelMismatch",
+    "random_channel_mismatch",
+    "simulate_frames",
+    "simulate_scene",
+    "radar_occlusion_factor",
+    "scene_scatterers",
+    "quantize_int16",
+    "OCCLUSION_LOSS_DB_BY_LABEL",
+    "if_filter_gain",
+]
+
+_TAYLOR_TOLERANCE = 1e-6
+"""Relative truncation error allowed in :func:`_sum_tones` (-120 dB of each tone)."""
+
+_MAX_TAYLOR_ARGUMENT_RAD = 6.0
+"""Above this phase spread per block :func:`_sum_tones` evaluates exponentials directly."""
+
+
+@dataclass(frozen=True)
+class ChannelMismatch:
+    """Per-channel receive-chain errors of the cascade (rows TX-id, columns RX).
+
+    Parameters
+    ----------
+    gain : ndarray of complex, shape (n_tx, n_rx)
+        Complex amplitude factor (gain and phase) of each virtual channel.
+    delay_s : ndarray, shape (n_tx, n_rx)
+        Extra delay of each channel's path (LO/IF routing), which shifts its beat
+        frequency by S * delay - the "frequency mismatch" TI's calibration measures as a
+        range-bin offset.
+    """
+
+    gain: np.ndarray
+    delay_s: np.ndarray
+
+
+def random_channel_mismatch(
+    rng: np.random.Generator,
+    *,
+    n_tx: int = 12,
+    n_rx: int = 16,
+    gain_std_db: float = 1.0,
+    delay_std_s: float = 50e-12,
+) -> ChannelMismatch:
+    """Draw a plausible cascade mismatch: log-normal gain, uniform phase, small delays.
+
+    Phases are uniform over 2 pi: the four AWR2243 share one LO distributed over board
+    traces, so inter-chip phases are arbitrary until calibrated (TI cascade user guide).
+    ``delay_std_s`` of 50 ps is ~1.5 cm of trace; gains vary ~1 dB between channels.
+    """
+    gain_db = rng.normal(0.0, gain_std_db, (n_tx, n_rx))
+    phase = rng.uniform(0.0, 2.0 * np.pi, (n_tx, n_rx))
+    gain = 10.0 ** (gain_db / 20.0) * np.exp(1j * phase)
+    return ChannelMismatch(gain=gain, delay_s=rng.normal(0.0, delay_std_s, (n_tx, n_rx)))
+
+
+def quantize_int16(cube: np.ndarray) -> np.ndarray:
+    """Round I and Q to integers and clip to the int16 range, as the 16-bit ADC words.
+
+    Uses :func:`metamoran.io.mmwcas.quantize_to_int16` frame by frame (the writer's own
+    rounding, half to even, clipping at full scale) and returns complex64 holding the
+    integer values the files store.
+    """
+    from ..io.mmwcas import quantize_to_int16
+
+    out = np.empty(cube.shape, np.complex64)
+    flat_in = cube.reshape((-1,) + cube.shape[-3:]) if cube.ndim > 3 else cube[None]
+    flat_out = out.reshape(flat_in.shape)
+    for k in range(flat_in.shape[0]):
+        pairs, _ = quantize_to_int16(flat_in[k])
+        flat_out[k] = pairs[..., 0] + 1j * pairs[..., 1].astype(np.float32)
+    return out
+
+
+IF_PASSBAND_FRACTION = 0.9
+"""Complex-1x IF bandwidth of the AWR2243 as a fraction of the sample rate
+(TI SWRA553, "Programming Chirp Parameters": IF bandwidth 0.9 x fs in complex mode)."""
+
+IF_STOPBAND_ATTENUATION_DB = 60.0
+"""Attenuation of the AWR2243 decimation filter's stop band (beat frequencies >= fs),
+datasheet-class value; without it a complex-sampled cube would alias targets beyond
+the maximum range to low bins with full strength."""
+
+
+def if_filter_gain(beat_freq_hz: np.ndarray, *, sample_rate_hz: float) -> np.ndarray:
+    """Amplitude response of the receiver's IF chain at ``beat_freq_hz``.
+
+    1 up to 0.9 fs, a raised-cosine (in dB) transition to -60 dB at fs, -60 dB beyond
+    (and for negative beat frequencies, i.e. the image band). Models the anti-alias /
+    decimation filter that defines the radar's maximum range.
+    """
+    f = np.asarray(beat_freq_hz, float) / sample_rate_hz
+    edge = IF_PASSBAND_FRACTION
+    transition = np.clip((f - edge) / (1.0 - edge), 0.0, 1.0)
+    attenuation_db = IF_STOPBAND_ATTENUATION_DB * 0.5 * (1.0 - np.cos(np.pi * transition))
+    attenuation_db = np.where(f < 0, IF_STOPBAND_ATTENUATION_DB, attenuation_db)
+    return 10.0 ** (-attenuation_db / 20.0)
+
+
+# --- tone synthesis -----------------------------------------------------------------
+
+
+def _sum_tones(amplitude: np.ndarray, omega: np.ndarray, n_samples: int) -> np.ndarray:
+    """s[c, n] = sum_k amplitude[k, c] exp(j omega[k, c] n), n = 0 .. n_samples-1.
+
+    Parameters
+    ----------
+    amplitude : ndarray of complex, shape (K, C)
+    omega : ndarray, shape (K, C)
+        Beat frequency in radians per sample.
+    n_samples : int
+
+    Returns
+    -------
+    ndarray of complex64, shape (C, n_samples)
+
+    Notes
+    -----
+    Equivalent to the literal sum (K x C x N complex exponentials) to a relative error
+    below ``_TAYLOR_TOLERANCE`` per tone, but computed as a few matrix products: with a
+    per-scatterer reference omega_k (channels differ by at most a few mrad/sample, the
+    array's path differences), exp(j omega n) = exp(j omega_k n) exp(j delta n_c)
+    sum_p (j delta M)^p / p! x^p with n = n_c + M x, |x| <= 1, so
+    s = sum_p x^p / p! [(A (j delta M)^p)^T @ E], E[k, n] = exp(j omega_k n). The series is
+    truncated where (|delta| M)^(P+1) / (P+1)! < tolerance; blocks whose spread is too
+    large for the series fall back to exponentials.
+    """
+    n_tones, n_rows = amplitude.shape
+    out = np.zeros((n_rows, n_samples), np.complex64)
+    if n_tones == 0:
+        return out
+    n = np.arange(n_samples, dtype=float)
+    centre = 0.5 * (n_samples - 1)
+    half_span = max(centre, 1.0)
+    x = (n - centre) / half_span
+    chunk = max(1, int(4_000_000 // max(n_rows, 1)))
+    for start in range(0, n_tones, chunk):
+        amp = amplitude[start:start + chunk]
+        om = omega[start:start + chunk]
+        reference = 0.5 * (om.max(axis=1) + om.min(axis=1))
+        delta = om - reference[:, None]
+        spread = float(np.abs(delta).max()) * half_span
+        if spread > _MAX_TAYLOR_ARGUMENT_RAD:
+            phase = om.T[:, :, None] * n[None, None, :]
+            out += np.einsum("ck,ckn->cn", amp.T, np.exp(1j * phase)).astype(np.complex64)
+            continue
+        order = 0
+        while spread ** (order + 1) / factorial(order + 1) > _TAYLOR_TOLERANCE:
+            order += 1
+        basis = np.exp(1j * reference[:, None] * n[None, :]).astype(np.complex64)
+        term = (amp * np.exp(1j * delta * centre)).astype(np.complex64)
+        step = (1j * delta * half_span).astype(np.complex64)
+        power = np.ones(n_samples)
+        for p in range(order + 1):
+            out += (term.T @ basis) * (power / factorial(p)).astype(np.float32)
+            if p < order:
+                term = term * step
+                power = power * x
+    return out
+
+
+# --- geometry of the channels -----------------------------------------------------------
+
+
+def _slot_of_tx(config: RadarConfig, n_tx: int) -> np.ndarray:
+    """Chirp slot of each TX in a loop (-1 for TX that do not transmit)."""
+    slots = np.full(n_tx, -1, dtype=int)
+    for slot, tx in enumerate(config.tx_order):
+        if not 0 <= tx < n_tx:
+            raise ValueError(f"tx_order names TX index {tx}, the array has {n_tx} TX")
+        if slots[tx] < 0:
+            slots[tx] = slot
+    return slots
+
+
+def _channel_tones(
+    positions_m: np.ndarray,
+    velocities_mps: np.ndarray,
+    sqrt_rcs_m: np.ndarray,
+    tx_m: np.ndarray,
+    rx_m: np.ndarray,
+    *,
+    config: RadarConfig,
+    budget: LinkBudget,
+    delay_offset_s: np.ndarray,
+    gain: np.ndarray,
+) -> tuple[np.ndarray, np.ndarray]:
+    """Complex amplitude (counts) and beat frequency (rad/sample) per scatterer and channel.
+
+    ``positions_m`` (K, 3) at the ADC start of the chirp; ``tx_m`` (T, 3), ``rx_m``
+    (R, 3). Returns arrays (K, T, R).
+    """
+    to_tx = positions_m[:, None, :] - tx_m[None, :, :]
+    to_rx = positions_m[:, None, :] - rx_m[None, :, :]
+    range_tx = np.linalg.norm(to_tx, axis=-1)
+    range_rx = np.linalg.norm(to_rx, axis=-1)
+    unit_tx = to_tx / range_tx[..., None]
+    unit_rx = to_rx / range_rx[..., None]
+    tau = (range_tx[:, :, None] + range_rx[:, None, :]) / SPEED_OF_LIGHT_M_PER_S
+    tau = tau + delay_offset_s[None]
+    range_rate_tx = np.einsum("kd,ktd->kt", velocities_mps, unit_tx)
+    range_rate_rx = np.einsum("kd,krd->kr", velocities_mps, unit_rx)
+    tau_rate = (range_rate_tx[:, :, None] + range_rate_rx[:, None, :]) / SPEED_OF_LIGHT_M_PER_S
+    slope = config.slope_hz_per_s
+    f0 = config.adc_start_freq_hz
+    phase = 2.0 * np.pi * (f0 * tau - 0.5 * slope * tau**2)
+    omega = 2.0 * np.pi * (slope * tau + f0 * tau_rate) / config.sample_rate_hz
+    amplitude_sqrt_w = radar_equation_amplitude_sqrt_w(
+        wavelength_m=config.wavelength_m,
+        range_tx_m=range_tx[:, :, None],
+        range_rx_m=range_rx[:, None, :],
+        gain_tx=element_gain_linear(unit_tx, budget)[:, :, None],
+        gain_rx=element_gain_linear(unit_rx, budget)[:, None, :],
+        budget=budget,
+    )
+    scale = counts_per_sqrt_watt(config.rx_gain_db, budget)
+    passband = if_filter_gain(omega * config.sample_rate_hz / (2.0 * np.pi),
+                              sample_rate_hz=config.sample_rate_hz)
+    amplitude = (scale * amplitude_sqrt_w * sqrt_rcs_m[:, None, None] * passband
+                 * np.exp(1j * phase))
+    return amplitude * gain[None], omega
+
+
+def simulate_frames(
+    scatterers: ScattererSet,
+    *,
+    config: RadarConfig,
+    array: AntennaArray | None = None,
+    n_frames: int = 2,
+    rng: np.random.Generator | None = None,
+    budget: LinkBudget = DEFAULT_LINK_BUDGET,
+    mismatch: ChannelMismatch | None = None,
+    noise: bool = True,
+    quantize: bool = True,
+) -> np.ndarray:
+    """ADC cubes of ``n_frames`` frames for scatterers seen by a radar at the origin.
+
+    Parameters
+    ----------
+    scatterers : ScattererSet
+        Scattering centres (positions at the start of frame 0, velocities, sqrt-RCS).
+    config : RadarConfig
+        Chirp, timing and TDM order.
+    array : AntennaArray, optional
+        TX/RX positions; the MMWCAS array by default.
+    n_frames : int
+        Frames to simulate; frame f starts at ``f * config.frame_period_s``.
+    rng : numpy.random.Generator, optional
+        Noise source (a fresh default generator if omitted).
+    budget : LinkBudget
+        TX power, gains, noise figure, ADC scale.
+    mismatch : ChannelMismatch, optional
+        Per-channel gain/phase/delay errors (none: an ideally calibrated radar).
+    noise : bool
+        Add thermal noise kT0 F fs per complex sample.
+    quantize : bool
+        Round to int16 ADC words with clipping.
+
+    Returns
+    -------
+    ndarray of complex64, shape (n_frames, n_loops, n_tx, n_rx, n_samples)
+        TX in TX-id order; TX absent from ``config.tx_order`` carry noise only.
+
+    Notes
+    -----
+    Static scatterers (zero velocity) give the same chirp in every loop and frame, so
+    their contribution is computed once per virtual channel and broadcast over loops
+    (the loops then differ only by noise): exactly the per-chirp model for v = 0.
+    Moving scatterers are evaluated per chirp at their position at that chirp's ADC
+    start, with the Doppler term f0 dtau/dt in the beat frequency; the neglected term
+    S (dtau/dt) t^2 is below 1e-3 cycles for 30 m/s (REFERENCE.md IF model).
+    Paper Sec. 3; REFERENCE.md §1.
+    """
+    if n_frames < 1:
+        raise ValueError(f"n_frames must be >= 1, got {n_frames}")
+    array = array if array is not None else mmwcas_array()
+    rng = rng if rng is not None else np.random.default_rng()
+    n_tx, n_rx, n_samples, n_loops = array.n_tx, array.n_rx, config.n_samples, config.n_loops
+    slots = _slot_of_tx(config, n_tx)
+    active = slots >= 0
+    gain = np.ones((n_tx, n_rx), complex) if mismatch is None else np.asarray(mismatch.gain)
+    delay = np.zeros((n_tx, n_rx)) if mismatch is None else np.asarray(mismatch.delay_s)
+    visible = np.abs(scatterers.sqrt_rcs_m) > 0
+    moving = visible & np.any(scatterers.velocities_mps != 0, axis=1)
+    static = visible & ~moving
+
+    cube = np.zeros((n_frames, n_loops, n_tx, n_rx, n_samples), np.complex64)
+    static_chirp = _static_chirps(
+        scatterers.select(static), array, config=config, budget=budget, gain=gain, delay=delay
+    )
+    static_chirp[~active] = 0
+    cube += static_chirp[None, None]
+    if moving.any():
+        for frame in range(n_frames):
+            cube[frame] += _moving_chirps(
+                scatterers.select(moving), array, config=config, budget=budget,
+                gain=gain, delay=delay, frame_start_s=frame * config.frame_period_s,
+                slots=slots,
+            )
+    if noise:
+        _add_noise(cube, rng, noise_std_counts(config.sample_rate_hz, config.rx_gain_db, budget))
+    return quantize_int16(cube) if quantize else cube
+
+
+def _static_chirps(
+    scatterers: ScattererSet, array: AntennaArray, *, config: RadarConfig,
+    budget: LinkBudget, gain: np.ndarray, delay: np.ndarray,
+) -> np.ndarray:
+    """One chirp per virtual channel (n_tx, n_rx, n_samples) for static scatterers."""
+    n_tx, n_rx = array.n_tx, array.n_rx
+    if len(scatterers) == 0:
+        return np.zeros((n_tx, n_rx, config.n_samples), np.complex64)
+    amplitude, omega = _channel_tones(
+        scatterers.positions_m, scatterers.velocities_mps, scatterers.sqrt_rcs_m,
+        array.tx_positions_m, array.rx_positions_m,
+        config=config, budget=budget, delay_offset_s=delay, gain=gain,
+    )
+    k = len(scatterers)
+    chirps = _sum_tones(amplitude.reshape(k, -1), omega.reshape(k, -1), config.n_samples)
+    return chirps.reshape(n_tx, n_rx, config.n_samples)
+
+
+def _moving_chirps(
+    scatterers: ScattererSet, array: AntennaArray, *, config: RadarConfig,
+    budget: LinkBudget, gain: np.ndarray, delay: np.ndarray, frame_start_s: float,
+    slots: np.ndarray,
+) -> np.ndarray:
+    """Per-chirp samples (n_loops, n_tx, n_rx, n_samples) of moving scatterers."""
+    n_tx, n_rx, n_loops = array.n_tx, array.n_rx, config.n_loops
+    out = np.zeros((n_loops, n_tx, n_rx, config.n_samples), np.complex64)
+    k = len(scatterers)
+    for tx in np.flatnonzero(slots >= 0):
+        chirp_start_s = (
+            frame_start_s
+            + (np.arange(n_loops) * config.n_chirps_per_loop + slots[tx]) * config.chirp_period_s
+            + config.adc_start_time_s
+        )
+        # positions (K, L, 3) at each loop's ADC start for this TX
+        positions = (
+            scatterers.positions_m[:, None, :]
+            + scatterers.velocities_mps[:, None, :] * chirp_start_s[None, :, None]
+        ).reshape(-1, 3)
+        velocities = np.repeat(scatterers.velocities_mps, n_loops, axis=0)
+        sqrt_rcs = np.repeat(scatterers.sqrt_rcs_m, n_loops)
+        amplitude, omega = _channel_tones(
+            positions, velocities, sqrt_rcs, array.tx_positions_m[tx:tx + 1],
+            array.rx_positions_m, config=config, budget=budget,
+            delay_offset_s=delay[tx:tx + 1], gain=gain[tx:tx + 1],
+        )
+        # (K*L, 1, R) -> rows (L, R) per scatterer: (K, L*R)
+        amplitude = amplitude.reshape(k, n_loops, n_rx).reshape(k, -1)
+        omega = omega.reshape(k, n_loops, n_rx).reshape(k, -1)
+        out[:, tx] = _sum_tones(amplitude, omega, config.n_samples).reshape(
+            n_loops, n_rx, config.n_samples
+        )
+    return out
+
+
+def _add_noise(cube: np.ndarray, rng: np.random.Generator, std_counts: float) -> None:
+    """Add circular complex Gaussian noise with E|n|^2 = std_counts^2, in place."""
+    rail = np.float32(std_counts / np.sqrt(2.0))
+    flat = cube.reshape(-1)
+    block = 1 << 22
+    for start in range(0, flat.size, block):
+        size = min(block, flat.size - start)
+        noise = rng.standard_normal((2, size), dtype=np.float32) * rail
+        flat[start:start + size] += noise[0] + 1j * noise[1]
+
+
+# --- scene level -----------------------------------------------------------------------
+
+
+OCCLUSION_LOSS_DB_BY_LABEL = {"cart": 8.0, "tree": 15.0, "fence": 10.0}
+"""Two-way power loss (dB) through partly transparent occluders, by label; any other
+surface uses ``occlusion_loss_db``. A shopping cart's wire basket (wires of a few mm at
+2-5 cm pitch, several wavelengths) passes most of a 77 GHz wave: ~4 dB per pass; wire
+mesh fences ~5 dB per pass; a tree crown ~7 dB per pass (foliage ~1-2 dB/m at W band,
+Schwering et al., IEEE TAP 1988). Solid bodies (cars, walls, people) block all but the
+diffracted field, 20 dB (knife-edge diffraction a few Fresnel zones into the shadow)."""
+
+
+def radar_occlusion_factor(
+    scene: object,
+    positions_m: np.ndarray,
+    *,
+    array: AntennaArray,
+    occlusion_loss_db: float = 20.0,
+    tolerance_m: float = 0.03,
+) -> np.ndarray:
+    """Amplitude factor (N,) per scatterer: 1 in line of sight, less behind a surface.
+
+    A ray is cast from the TX-array centre and from the RX-array centre to each
+    scatterer over every object's primitives; a leg that hits a surface more than
+    ``tolerance_m`` before the scatterer loses half the two-way loss of what it hit
+    (``OCCLUSION_LOSS_DB_BY_LABEL``, else ``occlusion_loss_db``), so a scatterer hidden
+    on both legs is that loss down in power. Hidden scatterers are attenuated, not
+    deleted: mmWaves diffract around edges and pass thin mesh/foliage (paper Sec. 6.1
+    relies on the residual return of partly occluded objects).
+    """
+    from .geometry import cast_rays
+
+    positions_m = np.asarray(positions_m, float).reshape(-1, 3)
+    primitives = [tuple(obj.primitives) for obj in scene.objects]
+    factor = np.ones(len(positions_m))
+    if not len(positions_m) or not any(primitives):
+        return factor
+    leg_loss_db = np.array([
+        OCCLUSION_LOSS_DB_BY_LABEL.get(obj.label, occlusion_loss_db) / 2.0
+        for obj in scene.objects
+    ])
+    for origin in (array.tx_positions_m.mean(axis=0), array.rx_positions_m.mean(axis=0)):
+        offset = positions_m - origin
+        distance = np.linalg.norm(offset, axis=1)
+        directions = offset / np.maximum(distance, 1e-9)[:, None]
+        t_m, hit = cast_rays(primitives, origin, directions)
+        blocked = (t_m < distance - tolerance_m) & (hit >= 0)
+        factor[blocked] *= 10.0 ** (-leg_loss_db[hit[blocked]] / 20.0)
+    return factor
+
+
+def scene_scatterers(scene: object) -> ScattererSet:
+    """All objects' scatterers of ``scene`` (moving with their object's velocity)."""
+    sets = []
+    for obj in scene.objects:
+        if obj.scatterers is None or not len(obj.scatterers):
+            continue
+        sets.append(obj.scatterers)
+    return concat_scatterers(sets)
+
+
+def simulate_scene(
+    scene: object,
+    *,
+    config: RadarConfig,
+    array: AntennaArray | None = None,
+    n_frames: int = 2,
+    seed: int = 0,
+    budget: LinkBudget = DEFAULT_LINK_BUDGET,
+    mismatch: ChannelMismatch | None = None,
+    occlusion_loss_db: float = 20.0,
+    noise: bool = True,
+    quantize: bool = True,
+) -> np.ndarray:
+    """Radar cubes of a :class:`metamoran.sim.scene.Scene` (frames, loops, tx, rx, samples).
+
+    Parameters
+    ----------
+    scene : Scene
+        Objects with ``scatterers`` (ScattererSet) and ``primitives`` (for occlusion).
+    config, array, n_frames, budget, mismatch, noise, quantize
+        As in :func:`simulate_frames`.
+    seed : int
+        Seed of the thermal noise.
+    occlusion_loss_db : float
+        Two-way power loss of a scatterer hidden behind another surface
+        (:func:`radar_occlusion_factor`).
+
+    Returns
+    -------
+    ndarray of complex64
+        ADC counts, TX-id order.
+    """
+    array = array if array is not None else mmwcas_array()
+    scatterers = scene_scatterers(scene)
+    scatterers = scatterers.select(np.abs(scatterers.sqrt_rcs_m) > 0)
+    if occlusion_loss_db > 0 and len(scatterers):
+        scatterers = scatterers.scaled(radar_occlusion_factor(
+            scene, scatterers.positions_m, array=array, occlusion_loss_db=occlusion_loss_db
+        ))
+    return simulate_frames(
+        scatterers, config=config, array=array, n_frames=n_frames,
+        rng=np.random.default_rng([seed, 0x5EED]), budget=budget, mismatch=mismatch,
+        noise=noise, quantize=quantize,
+    )

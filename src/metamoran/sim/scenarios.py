@@ -1,0 +1,456 @@
+"""Named, seedable scenes mirroring the paper's experiments (Sec. 7-9).
+
+:func:`make_scene` builds one :class:`~metamoran.sim.scene.Scene` of a scenario;
+``scene.meta`` records the radar preset it needs (:func:`scene_config`), the site, the
+seed and index. The same ``(name, seed, index)`` always gives the same scene.
+
+Scenarios (:data:`SCENARIOS`):
+
+``depth-los`` / ``depth-plos``
+    Paper Sec. 9.1: one car, person or stop sign at 3-58 m in line of sight (or partly
+    hidden behind shopping carts), any orientation, at one of two clutter-rich sites:
+    a parking lot (facades, lamp posts, rows of parked cars, a fence, trees,
+    bystanders) and a roadside (a long wall and fence, a parked rail car, poles,
+    trees). 4.2 cm bins below ~19 m, 11.6 cm to ~52 m, 30 cm beyond.
+``long-range-static``
+    Sec. 9.3: a parked car at 60-90 m at a cluttered site (30 cm bins).
+``long-range-moving``
+    Sec. 9.3: a moving car, person or stop sign at 60-320 m among static clutter about
+    20 dB stronger than the target (30 cm bins to ~105 m, 60 cm beyond).
+``radar-only``
+    Sec. 6.2 / 9.5: clutter-free (ground only), 2-20 m, 4.2 cm bins; no camera image.
+``reflectivity``
+    Sec. 8.1: car, person, sign at 10, 20, 30, 40, 50 m, ground only.
+``orientation``
+    Sec. 8.2: at 4 m, 7 stop-sign yaws (-45..45 deg) and 8 car yaws (0..315 deg).
+
+The radar stands 1 m above the ground (``ground_z_m = -1``); camera model and
+extrinsics are sim-camera's defaults (1224 x 1024, 60 deg, mild distortion, 15 cm
+above the radar; CAPTURE_FORMAT.md).
+"""
+
+from __future__ import annotations
+
+import zlib
+
+import numpy as np
+
+from ..radar.config import PRESETS, RadarConfig
+from ..types import CameraModel, Extrinsics
+from . import objects as obj_builders
+from .scene import Scene, SceneObject
+
+__all__ = [
+    "SCENARIOS",
+    "make_scene",
+    "scene_config",
+    "scene_camera",
+    "preset_for_range",
+    "ORIENTATION_SIGN_YAWS_DEG",
+    "ORIENTATION_CAR_YAWS_DEG",
+    "REFLECTIVITY_DISTANCES_M",
+]
+
+SCENARIOS = (
+    "depth-los",
+    "depth-plos",
+    "long-range-static",
+    "long-range-moving",
+    "radar-only",
+    "reflectivity",
+    "orientation",
+)
+"""Scenario names accepted by :func:`make_scene` and ``metamoran simulate``."""
+
+GROUND_Z_M = -1.0
+"""Radar height above the ground: 1 m (tripod rig; the ground is at z = -1 m)."""
+
+ORIENTATION_SIGN_YAWS_DEG = (-45.0, -30.0, -15.0, 0.0, 15.0, 30.0, 45.0)
+"""The 7 stop-sign orientations of the orientation microbenchmark (paper Sec. 8.2)."""
+
+ORIENTATION_CAR_YAWS_DEG = tuple(45.0 * k for k in range(8))
+"""The 8 car orientations of the orientation microbenchmark (paper Sec. 8.2)."""
+
+REFLECTIVITY_DISTANCES_M = (10.0, 20.0, 30.0, 40.0, 50.0)
+"""Distances of the reflectivity microbenchmark (paper Sec. 8.1)."""
+
+_LABELS = ("car", "person", "stop sign")
+
+_USABLE_FRACTION_OF_MAX_RANGE = 0.88
+"""Beat frequencies above ~0.9 fs are cut by the AWR2243's IF/decimation filter
+(complex 1x: IF bandwidth 0.9 x sampling rate, TI SWRA553), so a preset is used only up
+to 88 % of its maximum range (the object's far side must still fall inside)."""
+
+
+def preset_for_range(far_range_m: float) -> str:
+    """The paper's range configuration covering an object whose far side is at
+    ``far_range_m`` (Sec. 7: 4.2 cm to 20 m, 11.6 cm to 60 m, 30 cm to 120 m, 60 cm to
+    320 m), using each up to 88 % of its maximum range (IF filter)."""
+    for name in ("range-20m", "range-60m", "range-120m", "range-320m"):
+        if far_range_m <= _USABLE_FRACTION_OF_MAX_RANGE * PRESETS[name].max_range_m:
+            return name
+    return "range-320m"
+
+
+def scene_config(scene: Scene) -> RadarConfig:
+    """The radar configuration a scenario scene was built for (``scene.meta['preset']``)."""
+    return PRESETS[scene.meta["preset"]]
+
+
+def scene_camera(scene: Scene) -> tuple[CameraModel, Extrinsics]:
+    """Camera model and camera-to-radar extrinsics of the simulated rig."""
+    from .camera import default_camera_model, default_extrinsics
+
+    return default_camera_model(), default_extrinsics()
+
+
+def _rng_for(name: str, seed: int, index: int) -> np.random.Generator:
+    return np.random.default_rng([int(seed), int(index), zlib.crc32(name.encode())])
+
+
+def _ground_point(x_m: float, y_m: float) -> np.ndarray:
+    return np.array([x_m, y_m, GROUND_Z_M])
+
+
+def _target(
+    label: str, instance_id: int, position: np.ndarray, *, yaw_rad: float,
+    velocity_mps: np.ndarray | None, lam: float, rng: np.random.Generator,
+) -> SceneObject:
+    builder = {"car": obj_builders.make_car, "person": obj_builders.make_person,
+               "stop sign": obj_builders.make_stop_sign}[label]
+    return builder(instance_id, position, yaw_rad=yaw_rad, velocity_mps=velocity_mps,
+                   wavelength_m=lam, rng=rng, of_interest=True)
+
+
+def _target_extent_m(label: str) -> float:
+    """Half the largest horizontal size: how far an object's far side lies beyond its
+    centre."""
+    return {"car": 2.4, "person": 0.3, "stop sign": 0.4}[label]
+
+
+def _blocks_line(position_xy: np.ndarray, radius_m: float, target_xy: np.ndarray,
+                 clearance_m: float) -> bool:
+    """True if a clutter footprint (centre, radius) touches the LOS corridor to the target
+    or the target's surroundings."""
+    t = np.clip(position_xy @ target_xy / (target_xy @ target_xy), 0.0, 1.2)
+    distance = np.linalg.norm(position_xy - t * target_xy)
+    near_target = np.linalg.norm(position_xy - target_xy) < radius_m + clearance_m + 2.5
+    return bool(distance < radius_m + clearance_m or near_target)
+
+
+class _SceneBuilder:
+    """Collects objects with unique ids and keeps clutter out of the target's LOS."""
+
+    def __init__(self, lam: float, rng: np.random.Generator, target_xy: np.ndarray | None):
+        self.lam, self.rng, self.target_xy = lam, rng, target_xy
+        self.objects: list[SceneObject] = []
+        self.next_id = 1
+
+    def take_id(self) -> int:
+        self.next_id += 1
+        return self.next_id - 1
+
+    def add(self, obj: SceneObject) -> None:
+        self.objects.append(obj)
+
+    def clear_of_target(self, xy: np.ndarray, radius_m: float) -> bool:
+        if self.target_xy is None:
+            return True
+        return not _blocks_line(np.asarray(xy, float), radius_m, self.target_xy, 0.8)
+
+    def clutter(self, builder, xy, radius_m: float, **kwargs) -> None:
+        if not self.clear_of_target(xy, radius_m):
+            return
+        self.add(builder(self.take_id(), _ground_point(*xy), wavelength_m=self.lam,
+                         rng=self.rng, **kwargs))
+
+
+# --- sites ---------------------------------------------------------------------------
+
+
+def _parking_lot(b: _SceneBuilder, *, max_range_m: float) -> None:
+    """Facades behind, rows of parked cars, lamp posts, a fence, trees, bystanders."""
+    rng = b.rng
+    far = min(max_range_m * 0.85, 70.0)
+    for _ in range(3):
+        y = rng.uniform(0.55, 0.95) * far + 8.0
+        x = rng.uniform(-30, 30)
+        yaw = rng.uniform(-0.5, 0.5)
+        if b.clear_of_target((x, y), 12.0):
+            b.add(obj_builders.make_facade(
+                b.take_id(), _ground_point(x, y), width_m=rng.uniform(15, 30),
+                height_m=rng.uniform(6, 12), depth_m=8.0, yaw_rad=yaw,
+                wavelength_m=b.lam, rng=rng))
+    for row_y in (rng.uniform(8, 14), rng.uniform(22, 30)):
+        for x in np.arange(-16.0, 17.0, 2.8):
+            if rng.uniform() < 0.45:
+                b.clutter(obj_builders.make_car, (x + rng.normal(0, 0.2), row_y), 2.4,
+                          yaw_rad=rng.choice([0.0, np.pi]) + rng.normal(0, 0.05),
+                          of_interest=False, color_rgb=tuple(rng.uniform(0.1, 0.8, 3)))
+    for y in np.arange(12.0, far, 15.0):
+        for x in (-10.0, 10.0):
+            b.clutter(obj_builders.make_lamp_post, (x + rng.normal(0, 0.5), y), 0.5,
+                      yaw_rad=0.0 if x < 0 else np.pi)
+    fence_x = rng.choice([-1.0, 1.0]) * rng.uniform(14, 20)
+    b.add(obj_builders.make_fence(b.take_id(), _ground_point(fence_x, 6.0),
+                                  _ground_point(fence_x, 6.0 + 25.0), wavelength_m=b.lam,
+                                  rng=rng))
+    for _ in range(3):
+        b.clutter(obj_builders.make_tree, (rng.uniform(-25, 25), rng.uniform(15, far)), 2.0)
+    for _ in range(int(rng.integers(0, 3))):
+        b.clutter(obj_builders.make_person, (rng.uniform(-12, 12), rng.uniform(6, 40)), 0.6,
+                  yaw_rad=rng.uniform(0, 2 * np.pi), of_interest=False)
+
+
+def _roadside(b: _SceneBuilder, *, max_range_m: float) -> None:
+    """A long wall and fence along the road, a parked rail car, poles and trees."""
+    rng = b.rng
+    far = min(max_range_m * 0.9, 90.0)
+    side = rng.choice([-1.0, 1.0])
+    wall_x = side * rng.uniform(7, 11)
+    b.add(obj_builders.make_wall(b.take_id(), _ground_point(wall_x, 4.0),
+                                 _ground_point(wall_x + side * 3.0, far), wavelength_m=b.lam,
+                                 rng=rng))
+    fence_x = -side * rng.uniform(6, 9)
+    b.add(obj_builders.make_fence(b.take_id(), _ground_point(fence_x, 3.0),
+                                  _ground_point(fence_x, min(far, 45.0)), wavelength_m=b.lam,
+                                  rng=rng))
+    train_x = -side * rng.uniform(14, 20)
+    train_y = rng.uniform(25, 45)
+    if b.clear_of_target((train_x, train_y), 13.0):
+        b.add(obj_builders.make_train(b.take_id(), _ground_point(train_x, train_y),
+                                      yaw_rad=rng.normal(0, 0.03), wavelength_m=b.lam,
+                                      rng=rng))
+    for y in np.arange(8.0, far, 18.0):
+        b.clutter(obj_builders.make_lamp_post, (wall_x - side * 1.0, y), 0.5,
+                  yaw_rad=-side * np.pi / 2)
+    for _ in range(3):
+        b.clutter(obj_builders.make_tree,
+                  (fence_x - side * rng.uniform(1.5, 4), rng.uniform(10, far)), 2.0)
+
+
+# --- scenarios --------------------------------------------------------------------------
+
+
+def make_scene(
+    name: str,
+    *,
+    seed: int,
+    index: int = 0,
+    label: str | None = None,
+    distance_m: float | None = None,
+    yaw_rad: float | None = None,
+) -> Scene:
+    """Build scene ``index`` of scenario ``name``.
+
+    Parameters
+    ----------
+    name : str
+        One of :data:`SCENARIOS`.
+    seed : int
+        Seed of every random choice (placement, clutter, scatterer phases).
+    index : int
+        Scene number within the scenario (cycles objects, distances and angles).
+    label, distance_m, yaw_rad : optional
+        Override the target's class, radar distance and yaw (for microbenchmarks and
+        sweeps); ``None`` keeps the scenario's own draw.
+
+    Returns
+    -------
+    Scene
+        ``meta`` holds ``scenario``, ``seed``, ``index``, ``site``, ``preset`` (radar
+        configuration, see :func:`scene_config`) and ``target_id``.
+
+    Raises
+    ------
+    ValueError
+        For an unknown scenario or label.
+
+    References
+    ----------
+    Paper Sec. 7 (test sites, range configurations), Sec. 8 (microbenchmarks), Sec. 9.
+    """
+    if name not in SCENARIOS:
+        raise ValueError(f"unknown scenario {name!r}; expected one of {', '.join(SCENARIOS)}")
+    if label is not None and label not in _LABELS:
+        raise ValueError(f"label must be one of {_LABELS}, got {label!r}")
+    rng = _rng_for(name, seed, index)
+    return _SCENARIO_BUILDERS[name](rng, index=index, label=label, distance_m=distance_m,
+                                    yaw_rad=yaw_rad, meta={"scenario": name,
+                                                           "seed": int(seed),
+                                                           "index": int(index)})
+
+
+def _finish(objects: list[SceneObject], rng: np.random.Generator, *, preset: str, meta: dict,
+            target_id: int, site: str) -> Scene:
+    config = PRESETS[preset]
+    ground = obj_builders.make_ground(
+        max(o.instance_id for o in objects) + 1, ground_z_m=GROUND_Z_M,
+        max_range_m=config.max_range_m, rng=rng,
+    )
+    meta = dict(meta, preset=preset, target_id=target_id, site=site)
+    return Scene(objects=tuple(objects) + (ground,), ground_z_m=GROUND_Z_M,
+                 name=meta["scenario"], meta=meta)
+
+
+def _default_yaw(label: str, rng: np.random.Generator) -> float:
+    if label == "stop sign":  # signs face the road, seen within +-60 deg of face-on
+        return float(rng.uniform(-np.pi / 3, np.pi / 3))
+    return float(rng.uniform(0, 2 * np.pi))
+
+
+def _depth(rng, *, index, label, distance_m, yaw_rad, meta, partial: bool) -> Scene:
+    label = label or _LABELS[index % 3]
+    distance = float(distance_m if distance_m is not None else rng.uniform(3.0, 58.0))
+    azimuth = rng.uniform(-np.deg2rad(22), np.deg2rad(22))
+    xy = distance * np.array([np.sin(azimuth), np.cos(azimuth)])
+    preset = preset_for_range(distance + _target_extent_m(label))
+    lam = PRESETS[preset].wavelength_m
+    yaw = _default_yaw(label, rng) if yaw_rad is None else float(yaw_rad)
+    b = _SceneBuilder(lam, rng, xy)
+    target_id = b.take_id()
+    b.add(_target(label, target_id, _ground_point(*xy), yaw_rad=yaw, velocity_mps=None,
+                  lam=lam, rng=rng))
+    site = ("parking-lot", "roadside")[(index // 3) % 2]
+    b.target_xy = xy
+    if partial:
+        _add_carts(b, xy, label)
+    (_parking_lot if site == "parking-lot" else _roadside)(
+        b, max_range_m=PRESETS[preset].max_range_m)
+    return _finish(b.objects, rng, preset=preset, meta=meta, target_id=target_id, site=site)
+
+
+def _add_carts(b: _SceneBuilder, target_xy: np.ndarray, label: str) -> None:
+    """One or two carts between radar and target, offset to hide part of it (PLOS)."""
+    rng = b.rng
+    distance = float(np.linalg.norm(target_xy))
+    unit = target_xy / distance
+    lateral = np.array([unit[1], -unit[0]])
+    half_width = {"car": 1.6, "person": 0.25, "stop sign": 0.35}[label]
+    for _ in range(1 if label != "car" else 2):
+        gap = rng.uniform(1.0, min(4.0, max(1.2, distance - 1.5)))
+        along = max(1.2, distance - _target_extent_m(label) - gap)
+        offset = rng.uniform(-half_width, half_width)
+        xy = unit * along + lateral * offset
+        b.add(obj_builders.make_cart(b.take_id(), _ground_point(*xy),
+                                     yaw_rad=float(np.arctan2(lateral[0], lateral[1])),
+                                     wavelength_m=b.lam, rng=rng))
+
+
+def _depth_los(rng, **kw) -> Scene:
+    return _depth(rng, partial=False, **kw)
+
+
+def _depth_plos(rng, **kw) -> Scene:
+    return _depth(rng, partial=True, **kw)
+
+
+def _long_range_static(rng, *, index, label, distance_m, yaw_rad, meta) -> Scene:
+    label = label or "car"
+    distance = float(distance_m if distance_m is not None else rng.uniform(60.0, 90.0))
+    azimuth = rng.uniform(-np.deg2rad(15), np.deg2rad(15))
+    xy = distance * np.array([np.sin(azimuth), np.cos(azimuth)])
+    preset = preset_for_range(distance + _target_extent_m(label))
+    lam = PRESETS[preset].wavelength_m
+    yaw = _default_yaw(label, rng) if yaw_rad is None else float(yaw_rad)
+    b = _SceneBuilder(lam, rng, xy)
+    target_id = b.take_id()
+    b.add(_target(label, target_id, _ground_point(*xy), yaw_rad=yaw, velocity_mps=None,
+                  lam=lam, rng=rng))
+    site = ("parking-lot", "roadside")[index % 2]
+    (_parking_lot if site == "parking-lot" else _roadside)(
+        b, max_range_m=PRESETS[preset].max_range_m)
+    return _finish(b.objects, rng, preset=preset, meta=meta, target_id=target_id, site=site)
+
+
+_MOVING_SPEED_MPS = {"car": (5.0, 15.0), "person": (1.0, 1.8), "stop sign": (1.0, 1.8)}
+"""Speeds of the moving targets: a car driving 18-54 km/h, a walker, and a sign carried
+at walking pace (paper Sec. 9.3)."""
+
+
+def _long_range_moving(rng, *, index, label, distance_m, yaw_rad, meta) -> Scene:
+    label = label or _LABELS[index % 3]
+    distance = float(distance_m if distance_m is not None else rng.uniform(60.0, 320.0))
+    azimuth = rng.uniform(-np.deg2rad(10), np.deg2rad(10))
+    xy = distance * np.array([np.sin(azimuth), np.cos(azimuth)])
+    preset = preset_for_range(distance + _target_extent_m(label) + 1.0)
+    config = PRESETS[preset]
+    lam = config.wavelength_m
+    speed = rng.uniform(*_MOVING_SPEED_MPS[label])
+    # moving towards or away along a heading within 30 deg of the line of sight
+    heading = np.arctan2(xy[0], xy[1]) + rng.choice([0.0, np.pi]) + rng.uniform(-0.5, 0.5)
+    yaw = heading if yaw_rad is None else float(yaw_rad)
+    velocity = speed * np.array([np.sin(heading), np.cos(heading), 0.0])
+    b = _SceneBuilder(lam, rng, xy)
+    target_id = b.take_id()
+    b.add(_target(label, target_id, _ground_point(*xy), yaw_rad=yaw, velocity_mps=velocity,
+                  lam=lam, rng=rng))
+    # strong static clutter around the target's range: buildings, a rail car, poles
+    for _ in range(3):
+        cx = rng.uniform(-0.3, 0.3) * distance
+        cy = distance + rng.uniform(-20, 30)
+        if b.clear_of_target((cx, cy), 12.0) and cy < 0.95 * config.max_range_m:
+            b.add(obj_builders.make_facade(b.take_id(), _ground_point(cx, cy),
+                                           width_m=rng.uniform(20, 40), height_m=10.0,
+                                           yaw_rad=rng.uniform(-0.3, 0.3), wavelength_m=lam,
+                                           rng=rng))
+    for k in range(6):
+        b.clutter(obj_builders.make_lamp_post,
+                  (rng.choice([-1, 1]) * rng.uniform(4, 12), distance * (k + 1) / 7), 0.5)
+    b.clutter(obj_builders.make_train, (rng.choice([-1, 1]) * rng.uniform(15, 30),
+                                        distance * rng.uniform(0.5, 0.9)), 13.0,
+              yaw_rad=rng.normal(0, 0.05))
+    return _finish(b.objects, rng, preset=preset, meta=meta, target_id=target_id,
+                   site="long-range")
+
+
+def _radar_only(rng, *, index, label, distance_m, yaw_rad, meta) -> Scene:
+    label = label or _LABELS[index % 3]
+    distance = float(distance_m if distance_m is not None else rng.uniform(2.0, 17.0))
+    azimuth = rng.uniform(-np.deg2rad(30), np.deg2rad(30))
+    xy = distance * np.array([np.sin(azimuth), np.cos(azimuth)])
+    preset = preset_for_range(distance + _target_extent_m(label))
+    lam = PRESETS[preset].wavelength_m
+    yaw = _default_yaw(label, rng) if yaw_rad is None else float(yaw_rad)
+    target = _target(label, 1, _ground_point(*xy), yaw_rad=yaw, velocity_mps=None, lam=lam,
+                     rng=rng)
+    return _finish([target], rng, preset=preset, meta=meta, target_id=1, site="open")
+
+
+def _reflectivity(rng, *, index, label, distance_m, yaw_rad, meta) -> Scene:
+    label = label or _LABELS[(index // len(REFLECTIVITY_DISTANCES_M)) % 3]
+    distance = float(distance_m if distance_m is not None
+                     else REFLECTIVITY_DISTANCES_M[index % len(REFLECTIVITY_DISTANCES_M)])
+    preset = preset_for_range(distance + _target_extent_m(label))
+    lam = PRESETS[preset].wavelength_m
+    yaw = _default_yaw(label, rng) if yaw_rad is None else float(yaw_rad)
+    target = _target(label, 1, _ground_point(0.0, distance), yaw_rad=yaw, velocity_mps=None,
+                     lam=lam, rng=rng)
+    return _finish([target], rng, preset=preset, meta=meta, target_id=1, site="open")
+
+
+def _orientation(rng, *, index, label, distance_m, yaw_rad, meta) -> Scene:
+    n_sign = len(ORIENTATION_SIGN_YAWS_DEG)
+    slot = index % (n_sign + len(ORIENTATION_CAR_YAWS_DEG))
+    if label is None:
+        label = "stop sign" if slot < n_sign else "car"
+    if yaw_rad is None:
+        yaw_rad = np.deg2rad(ORIENTATION_SIGN_YAWS_DEG[slot] if slot < n_sign
+                             else ORIENTATION_CAR_YAWS_DEG[slot - n_sign])
+    distance = 4.0 if distance_m is None else float(distance_m)
+    preset = preset_for_range(distance + _target_extent_m(label))
+    lam = PRESETS[preset].wavelength_m
+    target = _target(label, 1, _ground_point(0.0, distance), yaw_rad=float(yaw_rad),
+                     velocity_mps=None, lam=lam, rng=rng)
+    return _finish([target], rng, preset=preset, meta=meta, target_id=1, site="open")
+
+
+_SCENARIO_BUILDERS = {
+    "depth-los": _depth_los,
+    "depth-plos": _depth_plos,
+    "long-range-static": _long_range_static,
+    "long-range-moving": _long_range_moving,
+    "radar-only": _radar_only,
+    "reflectivity": _reflectivity,
+    "orientation": _orientation,
+}
