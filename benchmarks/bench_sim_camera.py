@@ -3,6 +3,8 @@ primitives in <= 2 s)."""
 
 from __future__ import annotations
 
+import time
+
 import numpy as np
 
 from harness import median_seconds, record
@@ -50,8 +52,13 @@ def run() -> list[dict]:
     records = []
 
     render_s = median_seconds(lambda: cam.render(scene, camera, extrinsics, rng=rng), repeat=3)
+    # CPU seconds too: on a shared machine wall time mostly measures the other jobs.
+    cpu_start = time.process_time()
+    cam.render(scene, camera, extrinsics, rng=rng)
+    render_cpu_s = time.process_time() - cpu_start
     records.append(record(
         "sim_camera.render_1224x1024", render_s, target_s=2.0, primitives=n_primitives,
+        cpu_s=render_cpu_s,
     ))
 
     origin, directions, _ = cam.pixel_rays(camera, extrinsics)

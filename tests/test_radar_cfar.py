@@ -115,3 +115,22 @@ def test_find_peaks_subbin_on_both_axes_with_wrap():
     got = sorted(((p.position[0] % n0), p.position[1]) for p in peaks)
     np.testing.assert_allclose(got, sorted(true), atol=0.02)
     assert all(p.snr_db > 10 for p in peaks)
+
+
+def test_cfar_valid_mask_excludes_cells_from_training_and_detection():
+    rng = np.random.default_rng(5)
+    power = rng.exponential(size=(32, 64))
+    power[16] *= 1e-3  # an emptied row (e.g. zero Doppler after static removal)
+    power[10, 30] += 300.0
+    valid = np.ones(power.shape, bool)
+    valid[16] = False
+    masked = cfar_2d(power, guard_cells=(1, 1), training_cells=(6, 4), pfa=1e-4, valid=valid)
+    plain = cfar_2d(power, guard_cells=(1, 1), training_cells=(6, 4), pfa=1e-4)
+    assert not masked.detections[16].any()
+    assert masked.detections[10, 30]
+    # Without the mask the emptied row drags the noise estimate of nearby rows down.
+    assert plain.noise_power[12].mean() < 0.97 * masked.noise_power[12].mean()
+    ring = _literal_ring_mean(power, (1, 1), (6, 4), 12, 20)
+    kept = _literal_ring_mean(np.where(valid, power, np.nan), (1, 1), (6, 4), 12, 20)
+    assert masked.noise_power[12, 20] == pytest.approx(np.nanmean(kept))
+    assert plain.noise_power[12, 20] == pytest.approx(ring.mean())

@@ -138,7 +138,8 @@ def test_cast_rays_nearest_object_and_culling_equivalence():
         g.facade_surfaces([0.0, 30.0, -1.0]),
         (g.GroundPlane(-1.0),),
     ]
-    dirs = _unit(rng.normal(size=(4000, 3)) * [0.3, 1, 0.1] + [0, 3, 0])
+    # Enough rays (> 4096) for the sorted-band acceleration to be used.
+    dirs = _unit(rng.normal(size=(20000, 3)) * [0.3, 1, 0.1] + [0, 3, 0])
     t, idx = g.cast_rays(objects, np.zeros(3), dirs)
     # Brute force: every primitive, no culling.
     brute = np.stack([
@@ -152,6 +153,30 @@ def test_cast_rays_nearest_object_and_culling_equivalence():
     # The person stands in front of the car: a ray at its torso hits it, not the car.
     t_p, idx_p = g.cast_rays(objects, np.zeros(3), _unit([[0.5, 10.0, 0.0]]))
     assert idx_p[0] == 1 and t_p[0] < 10.1
+
+
+def test_cast_rays_parallel_and_per_ray_origins_match_brute_force():
+    rng = np.random.default_rng(1)
+    objects = [
+        g.car_surfaces([0.0, 15.0, -1.0], 0.3),
+        g.tree_surfaces([3.0, 12.0, -1.0]),
+        g.stop_sign_surfaces([-2.0, 10.0, -1.0]),
+    ]
+    points = np.column_stack([
+        rng.uniform(-8, 8, 30000), rng.uniform(5, 25, 30000), np.full(30000, -1.0)
+    ])
+    sun = _unit([-0.4, -0.3, 0.85])
+    t, idx = g.cast_rays(objects, points, sun)
+    brute = np.stack([
+        np.min([p.intersect(points, sun) for p in prims], axis=0) for prims in objects
+    ])
+    np.testing.assert_allclose(t, brute.min(axis=0))
+    assert np.isfinite(t).sum() > 100  # some points are in shadow
+    # General rays (per-ray origins and directions) take the unsorted path.
+    dirs = np.broadcast_to(sun, points.shape).copy()
+    t_general, idx_general = g.cast_rays(objects, points, dirs)
+    np.testing.assert_array_equal(t_general, t)
+    np.testing.assert_array_equal(idx_general, idx)
 
 
 def test_bad_arguments():

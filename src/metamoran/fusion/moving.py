@@ -54,6 +54,9 @@ __all__ = [
     "pan_tilt_rad",
     "moving_to_json",
     "moving_objects",
+    "SweepCapture",
+    "RangeSweep",
+    "sweep_detection_range",
 ]
 
 CAMERA_USEFUL_RANGE_M = 80.0
@@ -108,6 +111,8 @@ def detect_moving(
     max_detections: int = 32,
     resolve_ambiguity: bool = True,
     azimuth_oversample: int = 8,
+    range_window: str | None = "boxcar",
+    doppler_window: str | None = "boxcar",
 ) -> list[MovingDetection]:
     """Detect moving reflectors in one frame and estimate their range, angle and speed.
 
@@ -139,6 +144,11 @@ def detect_moving(
     azimuth_oversample : int
         Zero-padding factor of the azimuth FFT over the virtual ULA before the
         parabolic refinement.
+    range_window, doppler_window : str or None
+        Windows of the range and Doppler FFTs (:func:`metamoran.radar.processing.window_weights`).
+        Rectangular by default: static clutter is removed before the FFTs, so their
+        sidelobes only matter around the movers themselves (handled by
+        :func:`_reject_sidelobes`), and a Hann window would cost 1.76 dB of SNR in each.
 
     Returns
     -------
@@ -166,7 +176,11 @@ def detect_moving(
     Paper Sec. 4.3 and Sec. 8.2; REFERENCE.md §1 (duplicated virtual positions).
     """
     cube = _check_cube(cube, config, array)
-    spectrum = doppler_fft(remove_static_clutter(range_fft(cube), axis=0), axis=0)
+    spectrum = doppler_fft(
+        remove_static_clutter(range_fft(cube, window=range_window), axis=0),
+        window=doppler_window,
+        axis=0,
+    )
     power_map = _beam_max_power(spectrum, config, array)  # (doppler, range)
     cfar = _threshold(
         power_map,
@@ -179,11 +193,12 @@ def detect_moving(
     )
     noise_per_channel = _channel_noise_power(spectrum)
     detections = []
-    for peak in find_peaks(power_map, cfar)[:max_detections]:
+    peaks = _reject_sidelobes(find_peaks(power_map, cfar), power_map.shape[0])
+    for peak in peaks[:max_detections]:
         doppler_bin, range_bin = peak.index
         detections.append(
             _measure_detection(
-                spectrum[doppler_bin, :, :, range_bin],
+                spectrum[doppler_bin],
                 peak.position,
                 noise_per_channel[range_bin],
                 config,
@@ -295,12 +310,49 @@ def _threshold(
     )
 
 
+def _sidelobe_envelope(offset_bins: float) -> float:
+    """Power bound of a rectangular window's sidelobes ``offset_bins`` from the peak.
+
+    ``sinc^2`` sidelobe k peaks near ``k + 0.5`` bins at ``1 / (pi (k + 0.5))^2``; the
+    bound ``2 / (pi (|offset| - 0.5))^2`` lies above it with a 3 dB margin (and above
+    any tapered window's sidelobes); inside the main lobe (|offset| <= 1) it is 1.
+    """
+    offset = abs(offset_bins)
+    if offset <= 1.0:
+        return 1.0
+    return min(1.0, 2.0 / (np.pi * (offset - 0.5)) ** 2)
+
+
+def _reject_sidelobes(peaks: list, n_doppler: int) -> list:
+    """Drop peaks that a stronger peak's range and Doppler sidelobes can explain.
+
+    A peak is kept unless some stronger kept peak ``p`` has
+    ``power < power_p * envelope(d_doppler) * envelope(d_range)``
+    (:func:`_sidelobe_envelope`; Doppler offsets wrap around). Real movers weaker than
+    a nearby mover's sidelobes are lost too: the price of the untapered FFTs.
+    """
+    kept = []
+    for peak in peaks:  # strongest first
+        explained = False
+        for strong in kept:
+            d_doppler = (peak.position[0] - strong.position[0] + n_doppler / 2) % n_doppler
+            d_doppler -= n_doppler / 2
+            d_range = peak.position[1] - strong.position[1]
+            bound = strong.power * _sidelobe_envelope(d_doppler) * _sidelobe_envelope(d_range)
+            if peak.power < bound:
+                explained = True
+                break
+        if not explained:
+            kept.append(peak)
+    return kept
+
+
 def _log_power(values: np.ndarray) -> np.ndarray:
     return np.log(np.maximum(values, np.finfo(float).tiny))
 
 
 def _measure_detection(
-    channels: np.ndarray,
+    doppler_row: np.ndarray,
     position: tuple[float, float],
     noise_per_channel: float,
     config: RadarConfig,
@@ -309,8 +361,12 @@ def _measure_detection(
     resolve_ambiguity: bool,
     azimuth_oversample: int,
 ) -> MovingDetection:
-    """Velocity (aliasing resolved), TDM correction, angles, SNR and range of a peak."""
+    """Velocity (aliasing resolved), TDM correction, angles, SNR and range of a peak.
+
+    ``doppler_row`` is the Doppler spectrum's row of the peak, (tx, rx, range).
+    """
     doppler_position, range_position = position
+    channels = doppler_row[:, :, int(round(range_position)) % doppler_row.shape[-1]]
     n_loops = config.n_loops
     velocity_step_mps = float(np.diff(doppler_velocities_mps(config, n_loops)[:2])[0])
     measured_velocity_mps = (doppler_position - n_loops // 2) * velocity_step_mps
@@ -323,6 +379,10 @@ def _measure_detection(
         corrected, config, array, oversample=azimuth_oversample
     )
     snr = beam_power / (channels.size * noise_per_channel) - 1.0
+    range_position = _refine_range_bin(
+        compensate_tdm_doppler(doppler_row, config, velocity_mps, tx_axis=0),
+        int(round(range_position)), azimuth_rad, elevation_rad, config, array,
+    )
     beat_range_m = float(range_bin_to_m(range_position, config, config.n_samples))
     range_m = beat_range_m - velocity_mps * config.adc_start_freq_hz / config.slope_hz_per_s
     return MovingDetection(
@@ -332,6 +392,35 @@ def _measure_detection(
         velocity_mps=float(velocity_mps),
         snr_db=float(10.0 * np.log10(max(snr, 1e-3))),
     )
+
+
+def _refine_range_bin(
+    corrected_row: np.ndarray,
+    range_bin: int,
+    azimuth_rad: float,
+    elevation_rad: float,
+    config: RadarConfig,
+    array: AntennaArray,
+    *,
+    step_bins: float = 0.01,
+) -> float:
+    """Fractional range bin of the beamformed peak, from the exact DTFT.
+
+    The TDM-corrected channels are beamformed towards (azimuth, elevation) over all
+    range bins; the inverse FFT returns the beamformed fast-time samples, whose DTFT
+    is evaluated every ``step_bins`` within one bin of ``range_bin`` and its maximum
+    taken. This is the zero-padded FFT interpolation of the range peak (unbiased for
+    any window, unlike a parabola through three bins of a rectangular-window sinc).
+    """
+    positions = array.virtual_positions_m
+    direction = _direction(azimuth_rad, elevation_rad)
+    matched = np.exp(2j * np.pi * (positions @ direction) / config.wavelength_m)
+    profile = np.einsum("tr,trk->k", matched, corrected_row)
+    samples = sp_fft.ifft(profile)
+    n = samples.shape[0]
+    offsets = np.arange(-1.0, 1.0 + step_bins / 2, step_bins)
+    kernel = np.exp(-2j * np.pi * np.outer(range_bin + offsets, np.arange(n)) / n)
+    return float(range_bin + offsets[int(np.argmax(np.abs(kernel @ samples)))])
 
 
 def _tdm_correction(velocity_mps: float, config: RadarConfig) -> np.ndarray:
@@ -553,3 +642,200 @@ def moving_objects(
         camera_useful_range_m=camera_useful_range_m,
         camera_position_m=camera_position_m,
     )
+
+
+# --- detection range against distance (the paper's Fig. "dop_longrange") -----------------
+
+
+@dataclass(frozen=True)
+class SweepCapture:
+    """One simulated frame of a range sweep and the truth of its moving target.
+
+    ``truth_range_m`` is the target's depth (its nearest scatterer, the paper's d*),
+    ``truth_azimuth_rad`` the azimuth of its centroid.
+    """
+
+    cube: np.ndarray
+    config: RadarConfig
+    array: AntennaArray
+    truth_range_m: float
+    truth_azimuth_rad: float
+    truth_velocity_mps: float
+
+
+@dataclass(frozen=True)
+class RangeSweep:
+    """Detection of one class of target against range, over seeds.
+
+    Arrays are (n_ranges, n_seeds); ``snr_db`` and ``range_error_m`` (detected range
+    minus true depth) are NaN where the target was missed.
+    """
+
+    label: str
+    range_m: np.ndarray
+    seeds: tuple[int, ...]
+    detected: np.ndarray
+    snr_db: np.ndarray
+    range_error_m: np.ndarray
+
+    @property
+    def detection_rate(self) -> np.ndarray:
+        """(n_ranges,) fraction of seeds in which the target was detected."""
+        return self.detected.mean(axis=1)
+
+    @property
+    def max_detection_range_m(self) -> float:
+        """Farthest swept range up to which every swept range has a detection rate of
+        at least one half (NaN when the nearest one already fails)."""
+        reached = float("nan")
+        for range_m, rate in zip(self.range_m, self.detection_rate, strict=True):
+            if rate < 0.5:
+                break
+            reached = float(range_m)
+        return reached
+
+    def median_snr_db(self) -> np.ndarray:
+        """(n_ranges,) median SNR over the seeds where detected (NaN if none)."""
+        return _nan_median(self.snr_db)
+
+    def median_abs_range_error_m(self) -> np.ndarray:
+        """(n_ranges,) median |range error| over the seeds where detected."""
+        return _nan_median(np.abs(self.range_error_m))
+
+    def to_dict(self) -> dict:
+        return {
+            "label": self.label,
+            "range_m": [float(r) for r in self.range_m],
+            "seeds": list(self.seeds),
+            "detection_rate": [float(r) for r in self.detection_rate],
+            "median_snr_db": [_json_float(v) for v in self.median_snr_db()],
+            "median_abs_range_error_m": [_json_float(v) for v in self.median_abs_range_error_m()],
+            "max_detection_range_m": _json_float(self.max_detection_range_m),
+        }
+
+
+def _nan_median(values: np.ndarray) -> np.ndarray:
+    out = np.full(values.shape[0], np.nan)
+    for i, row in enumerate(values):
+        finite = row[np.isfinite(row)]
+        if finite.size:
+            out[i] = float(np.median(finite))
+    return out
+
+
+def _json_float(value: float) -> float | None:
+    return round(float(value), 3) if np.isfinite(value) else None
+
+
+def sweep_detection_range(
+    ranges_m: np.ndarray,
+    *,
+    labels: tuple[str, ...] = ("car", "stop sign", "person"),
+    seeds: tuple[int, ...] = (0,),
+    simulate=None,
+    scenario: str = "long-range-moving",
+    match_range_m: float = 3.0,
+    match_azimuth_deg: float = 1.5,
+    **detect_options: object,
+) -> dict[str, RangeSweep]:
+    """Detect a moving target of each class at each range: SNR and range error curves.
+
+    Parameters
+    ----------
+    ranges_m : array-like
+        Target distances, ascending.
+    labels : tuple of str
+        Target classes.
+    seeds : tuple of int
+        Scene seeds (placement, clutter, heading, speed, scatterer phases, noise).
+    simulate : callable, optional
+        ``simulate(label, range_m, seed) -> SweepCapture``. Default: the simulator's
+        ``scenario`` scene (:func:`metamoran.sim.scenarios.make_scene` with that label
+        and distance; its own radar preset, ``PRESETS["range-320m"]`` beyond ~100 m)
+        rendered by :func:`metamoran.sim.radar_signal.simulate_scene`.
+    scenario : str
+        Scenario of the default ``simulate``.
+    match_range_m, match_azimuth_deg : float
+        A detection is the target's when within these of its true depth and azimuth
+        (a car's strongest scatterer may lie a few metres behind its nearest point).
+    **detect_options
+        Passed to :func:`detect_moving`.
+
+    Returns
+    -------
+    dict
+        ``{label: RangeSweep}``.
+
+    References
+    ----------
+    Paper Sec. 8.2 and Fig. "dop_longrange": received signal strength and depth error
+    against range for a moving car, person and stop sign to 320 m.
+    """
+    ranges_m = np.asarray(ranges_m, dtype=float)
+    if ranges_m.ndim != 1 or np.any(np.diff(ranges_m) <= 0):
+        raise ValueError("ranges_m must be a 1-D ascending sequence")
+    simulate = _scenario_simulator(scenario) if simulate is None else simulate
+    sweeps = {}
+    for label in labels:
+        shape = (len(ranges_m), len(seeds))
+        detected = np.zeros(shape, dtype=bool)
+        snr_db = np.full(shape, np.nan)
+        error_m = np.full(shape, np.nan)
+        for i, range_m in enumerate(ranges_m):
+            for j, seed in enumerate(seeds):
+                frame = simulate(label, float(range_m), int(seed))
+                det = _match_target(
+                    detect_moving(frame.cube, frame.config, frame.array, **detect_options),
+                    frame,
+                    match_range_m=match_range_m,
+                    match_azimuth_rad=math.radians(match_azimuth_deg),
+                )
+                if det is not None:
+                    detected[i, j] = True
+                    snr_db[i, j] = det.snr_db
+                    error_m[i, j] = det.range_m - frame.truth_range_m
+        sweeps[label] = RangeSweep(label, ranges_m, tuple(seeds), detected, snr_db, error_m)
+    return sweeps
+
+
+def _match_target(
+    detections: list[MovingDetection],
+    frame: SweepCapture,
+    *,
+    match_range_m: float,
+    match_azimuth_rad: float,
+) -> MovingDetection | None:
+    close = [
+        det for det in detections
+        if abs(det.range_m - frame.truth_range_m) <= match_range_m
+        and abs(det.azimuth_rad - frame.truth_azimuth_rad) <= match_azimuth_rad
+    ]
+    return max(close, key=lambda det: det.snr_db) if close else None
+
+
+def _scenario_simulator(scenario: str):
+    """``simulate(label, range_m, seed)`` on the simulator's scenario scenes."""
+    from ..radar.array import mmwcas_array
+    from ..sim.radar_signal import simulate_scene
+    from ..sim.scenarios import make_scene, scene_config
+
+    array = mmwcas_array()
+
+    def simulate(label: str, range_m: float, seed: int) -> SweepCapture:
+        scene = make_scene(scenario, seed=seed, label=label, distance_m=range_m)
+        config = scene_config(scene)
+        target = next(o for o in scene.objects if o.instance_id == scene.meta["target_id"])
+        positions_m = np.asarray(target.scatterers.positions_m)
+        centroid_m = positions_m.mean(axis=0)
+        line_of_sight = centroid_m / np.linalg.norm(centroid_m)
+        cube = simulate_scene(scene, config=config, array=array, n_frames=1, seed=seed)[0]
+        return SweepCapture(
+            cube=cube,
+            config=config,
+            array=array,
+            truth_range_m=float(np.linalg.norm(positions_m, axis=1).min()),
+            truth_azimuth_rad=float(math.atan2(centroid_m[0], centroid_m[1])),
+            truth_velocity_mps=float(np.dot(target.velocity_mps, line_of_sight)),
+        )
+
+    return simulate

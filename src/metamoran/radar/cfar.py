@@ -47,7 +47,8 @@ class CfarResult:
     threshold_power : ndarray, float
         ``alpha * noise_power``.
     alpha : float
-        Threshold factor set by the false-alarm probability.
+        Threshold factor set by the false-alarm probability (for a full training ring;
+        with a ``valid`` mask CA cells with fewer training cells use their own).
     """
 
     detections: np.ndarray
@@ -160,6 +161,7 @@ def cfar_2d(
     n_integrated: int = 1,
     rank_fraction: float = 0.75,
     boundary: tuple[str, str] = ("wrap", "reflect"),
+    valid: np.ndarray | None = None,
 ) -> CfarResult:
     """Two-dimensional CFAR on a power map.
 
@@ -187,6 +189,11 @@ def cfar_2d(
     boundary : (str, str)
         Edge handling per axis: ``"wrap"`` (circular, e.g. Doppler), ``"reflect"`` or
         ``"edge"``.
+    valid : ndarray of bool, optional
+        Cells that may be detected and used as training cells (default all), e.g. the
+        zero-Doppler bins emptied by static clutter removal are excluded. CA averages
+        the valid training cells only (``alpha`` then follows each cell's count); OS
+        ranks invalid cells last (a slightly higher quantile: conservative).
 
     Returns
     -------
@@ -208,18 +215,35 @@ def cfar_2d(
     if train == (0, 0):
         raise ValueError("training_cells must not both be 0")
     outer = (guard[0] + train[0], guard[1] + train[1])
-    padded = _pad(power, outer, boundary)
     n_outer = (2 * outer[0] + 1) * (2 * outer[1] + 1)
     n_guard = (2 * guard[0] + 1) * (2 * guard[1] + 1)
     n_training = n_outer - n_guard
-    if method == "ca":
-        table = _summed_area(padded)
-        ring_sum = _box_sum(table, power.shape, outer, outer) - _box_sum(
-            table, power.shape, outer, guard
-        )
+    valid = np.ones(power.shape, bool) if valid is None else np.asarray(valid, dtype=bool)
+    if valid.shape != power.shape:
+        raise ValueError(f"valid must have shape {power.shape}, got {valid.shape}")
+    if method == "ca" and valid.all():
+        ring_sum = _ring_sum(_pad(power, outer, boundary), power.shape, outer, guard)
         noise = np.maximum(ring_sum, 0.0) / n_training
         alpha = ca_threshold_factor(pfa, n_training, n_integrated=n_integrated)
+        alpha_map = np.full(power.shape, alpha)
+    elif method == "ca":
+        masked = _pad(np.where(valid, power, 0.0), outer, boundary)
+        ring_sum = _ring_sum(masked, power.shape, outer, guard)
+        ring_count = np.rint(
+            _ring_sum(_pad(valid.astype(float), outer, boundary), power.shape, outer, guard)
+        ).astype(int)
+        noise = np.where(ring_count > 0, np.maximum(ring_sum, 0.0) / np.maximum(ring_count, 1),
+                         np.inf)
+        alpha_of_count = {
+            int(n): ca_threshold_factor(pfa, int(n), n_integrated=n_integrated)
+            for n in np.unique(ring_count[ring_count > 0])
+        }
+        alpha_map = np.full(power.shape, np.inf)
+        for n, value in alpha_of_count.items():
+            alpha_map[ring_count == n] = value
+        alpha = alpha_of_count.get(n_training, max(alpha_of_count.values(), default=np.inf))
     elif method == "os":
+        padded = _pad(np.where(valid, power, np.inf), outer, boundary)
         if not 0.0 < rank_fraction <= 1.0:
             raise ValueError(f"rank_fraction must be in (0, 1], got {rank_fraction}")
         footprint = np.ones((2 * outer[0] + 1, 2 * outer[1] + 1), dtype=bool)
@@ -229,11 +253,13 @@ def cfar_2d(
         ranked = scipy.ndimage.rank_filter(padded, rank - 1, footprint=footprint, mode="constant")
         noise = ranked[outer[0]: outer[0] + power.shape[0], outer[1]: outer[1] + power.shape[1]]
         alpha = os_threshold_factor(pfa, n_training, rank, n_integrated=n_integrated)
+        alpha_map = np.full(power.shape, alpha)
     else:
         raise ValueError(f"method must be 'ca' or 'os', got {method!r}")
-    threshold = alpha * noise
+    threshold = alpha_map * noise
     return CfarResult(
-        detections=power > threshold, noise_power=noise, threshold_power=threshold, alpha=alpha
+        detections=valid & (power > threshold), noise_power=noise, threshold_power=threshold,
+        alpha=alpha,
     )
 
 
@@ -346,6 +372,14 @@ def _pad(power: np.ndarray, outer: tuple[int, int], boundary: tuple[str, str]) -
         widths[axis] = (outer[axis], outer[axis])
         padded = np.pad(padded, widths, mode=_BOUNDARY_MODES[boundary[axis]])
     return padded
+
+
+def _ring_sum(
+    padded: np.ndarray, shape: tuple[int, int], outer: tuple[int, int], guard: tuple[int, int]
+) -> np.ndarray:
+    """Sum over the training ring (outer box minus guard box) of every original cell."""
+    table = _summed_area(padded)
+    return _box_sum(table, shape, outer, outer) - _box_sum(table, shape, outer, guard)
 
 
 def _summed_area(padded: np.ndarray) -> np.ndarray:

@@ -18,7 +18,7 @@ import scipy.fft
 
 from .array import AntennaArray
 from .beamforming.fft import ula_spacing_m
-from .cfar import CfarResult, Peak, cfar_2d, find_peaks, parabolic_offset
+from .cfar import Peak, cfar_2d, find_peaks, parabolic_offset
 from .config import RadarConfig
 from .processing import (
     WindowSpec,
@@ -117,7 +117,8 @@ def detect_targets(
     angle_dynamic_range_db : float, optional
         Azimuth peaks of one range-Doppler cell within this many dB of the strongest
         are reported as separate detections; default 10 dB (below the -13 dB first
-        sidelobe of the untapered ULA).
+        sidelobe of the untapered ULA). A second peak must also exceed the angle-bin
+        noise (per-channel CFAR noise times the taper's power gain) by ``-ln(pfa)``.
     max_elevation_rad : float, optional
         Elevation search interval ``+/-`` this; default 40 deg.
     workers : int, optional
@@ -150,15 +151,20 @@ def detect_targets(
         remove_static=remove_static, workers=workers,
     )
     n_looks = len(set(config.tx_order) & set(range(array.n_tx))) * array.n_rx
+    valid = np.ones(power.shape, dtype=bool)
+    if remove_static:  # the mean removal empties zero Doppler and its window leakage
+        zero = power.shape[0] // 2
+        valid[max(zero - 1, 0): zero + 2] = False
     cfar = cfar_2d(
         power, method=cfar_method, guard_cells=guard_cells, training_cells=training_cells,
-        pfa=pfa, n_integrated=max(n_looks, 1), boundary=_CFAR_BOUNDARY,
+        pfa=pfa, n_integrated=max(n_looks, 1), boundary=_CFAR_BOUNDARY, valid=valid,
     )
     peaks = find_peaks(power, cfar, boundary=_CFAR_BOUNDARY)
     if not peaks:
         return []
     return _angles_of_peaks(
-        spectrum, peaks, cfar, config, array, n_angle_fft=n_angle_fft,
+        spectrum, peaks, config, array, n_looks=max(n_looks, 1), pfa=pfa,
+        n_angle_fft=n_angle_fft,
         angle_window=angle_window, angle_dynamic_range_db=angle_dynamic_range_db,
         max_elevation_rad=max_elevation_rad, workers=workers,
     )
@@ -253,26 +259,29 @@ def _doppler_vectors(
 def _angles_of_peaks(
     spectrum: np.ndarray,
     peaks: list[Peak],
-    cfar: CfarResult,
     config: RadarConfig,
     array: AntennaArray,
     *,
+    n_looks: int,
+    pfa: float,
     n_angle_fft: int,
     angle_window: WindowSpec,
     angle_dynamic_range_db: float,
     max_elevation_rad: float,
     workers: int | None,
 ) -> list[Detection]:
+    """Angles (and the final records) of the CFAR peaks, all peaks processed together."""
     n_doppler, _, _, n_range = spectrum.shape
     shifted = np.array([p.index[0] for p in peaks])
     range_bin = np.array([p.index[1] for p in peaks])
     unshifted = (shifted - n_doppler // 2) % n_doppler
     vectors = _doppler_vectors(spectrum, unshifted, range_bin)  # (P, T, R)
-    velocity_step = doppler_velocities_mps(config, n_doppler)[1] - doppler_velocities_mps(
-        config, n_doppler
-    )[0]
-    velocity_mps = np.array([(p.position[0] - n_doppler // 2) * velocity_step for p in peaks])
+    velocity_step_mps = config.wavelength_m / (2.0 * n_doppler * config.loop_period_s)
+    velocity_mps = np.array([(p.position[0] - n_doppler // 2) for p in peaks]) * (
+        velocity_step_mps
+    )
     vectors = compensate_tdm_doppler(vectors, config, velocity_mps, tx_axis=1)
+    range_m = range_bin_to_m(np.array([p.position[1] for p in peaks]), config, n_range)
     tx, rx = array.azimuth_ula()
     if n_angle_fft < tx.size:
         raise ValueError(f"n_angle_fft ({n_angle_fft}) must be >= ULA size ({tx.size})")
@@ -280,21 +289,27 @@ def _angles_of_peaks(
         tx=tx, rx=rx, weights=window_weights(angle_window, tx.size), n_fft=n_angle_fft,
         sine_per_bin=config.wavelength_m / ula_spacing_m(array), workers=workers,
     )
-    detections = []
-    for peak, vector, velocity in zip(peaks, vectors, velocity_mps, strict=True):
-        range_m = float(range_bin_to_m(peak.position[1], config, n_range))
-        for u_x, relative_db, focused in _cell_azimuths(
-            vector, range_m, config, array, angle, dynamic_range_db=angle_dynamic_range_db
-        ):
-            elevation_rad = _elevation(focused, u_x, config, array, max_elevation_rad)
-            azimuth_rad = float(np.arcsin(np.clip(u_x / np.cos(elevation_rad), -1.0, 1.0)))
-            detections.append(
-                Detection(
-                    range_m=range_m, azimuth_rad=azimuth_rad, elevation_rad=elevation_rad,
-                    velocity_mps=float(velocity), snr_db=peak.snr_db + relative_db,
-                )
-            )
-    return detections
+    # Noise of one angle bin: per-channel noise (CFAR estimate / channels) times the
+    # power gain of the taper; a second source must clear it like a CFAR detection of an
+    # exponential cell, by -ln(pfa).
+    bin_noise = np.array([p.noise_power for p in peaks]) / n_looks * float(
+        np.sum(angle.weights.astype(float) ** 2)
+    )
+    with np.errstate(divide="ignore"):
+        log_floor = np.log(bin_noise * -np.log(pfa))
+    owner, u_x, relative_db, focused = _cell_azimuths(
+        vectors, range_m, config, array, angle, dynamic_range_db=angle_dynamic_range_db,
+        log_noise_floor=log_floor,
+    )
+    elevation_rad = _elevations(focused, u_x, config, array, max_elevation_rad)
+    azimuth_rad = np.arcsin(np.clip(u_x / np.cos(elevation_rad), -1.0, 1.0))
+    return [
+        Detection(
+            range_m=float(range_m[p]), azimuth_rad=float(az), elevation_rad=float(el),
+            velocity_mps=float(velocity_mps[p]), snr_db=float(peaks[p].snr_db + rel),
+        )
+        for p, az, el, rel in zip(owner, azimuth_rad, elevation_rad, relative_db, strict=True)
+    ]
 
 
 @dataclass(frozen=True)
@@ -308,25 +323,29 @@ class _AngleSpectrum:
     sine_per_bin: float  # lambda / d
     workers: int | None
 
-    def log_power(self, vector: np.ndarray) -> np.ndarray:
-        elements = vector[self.tx, self.rx] * self.weights
+    def log_power(self, vectors: np.ndarray) -> np.ndarray:
+        """(P, T, R) channel vectors -> (P, n_fft) log power of the fftshifted ULA FFT."""
+        elements = vectors[:, self.tx, self.rx] * self.weights
         spectrum = scipy.fft.fftshift(
-            scipy.fft.ifft(elements, n=self.n_fft, norm="forward", workers=self.workers)
+            scipy.fft.ifft(elements, n=self.n_fft, axis=-1, norm="forward",
+                           workers=self.workers),
+            axes=-1,
         )
         power = spectrum.real.astype(float) ** 2 + spectrum.imag.astype(float) ** 2
         return np.log(np.maximum(power, np.finfo(float).tiny))
 
-    def sine(self, position: float) -> float:
-        return float((position - self.n_fft // 2) / self.n_fft * self.sine_per_bin)
-
-    def position(self, sine: float) -> float:
-        return sine / self.sine_per_bin * self.n_fft + self.n_fft // 2
+    def sine(self, position: np.ndarray) -> np.ndarray:
+        return (np.asarray(position, float) - self.n_fft // 2) / self.n_fft * self.sine_per_bin
 
 
 def _near_field_focus(
-    vector: np.ndarray, range_m: float, u_x: float, config: RadarConfig, array: AntennaArray
+    vectors: np.ndarray,
+    range_m: np.ndarray,
+    u_x: np.ndarray,
+    config: RadarConfig,
+    array: AntennaArray,
 ) -> np.ndarray:
-    """Remove the second-order (Fresnel) path term of a point at ``range_m``, ``u_x``.
+    """Remove the second-order (Fresnel) path term of points at ``range_m``, ``u_x``.
 
     ``|R u - p| = R - u.p + (|p|^2 - (u.p)^2) / (2 R) + O(R^-2)`` for each TX and RX
     position ``p``; the far-field steering vectors keep only the first two terms. The
@@ -334,91 +353,124 @@ def _near_field_focus(
     at the ranges of the short-range presets the quadratic term reaches ~1 rad and
     splits the beam; multiplying by ``exp(-j 2 pi q / lambda)`` focuses it. Elevation
     is taken as 0 in ``u`` (the elevation rows sit within 12 mm of z = 0).
+    ``vectors`` (P, T, R), ``range_m`` and ``u_x`` (P,).
     """
-    u = np.array([u_x, np.sqrt(max(0.0, 1.0 - u_x**2)), 0.0])
+    u_x = np.asarray(u_x, float)
+    u = np.stack([u_x, np.sqrt(np.maximum(0.0, 1.0 - u_x**2)), np.zeros_like(u_x)], axis=-1)
     t, r = array.tx_positions_m, array.rx_positions_m
-    q_tx_m = np.sum(t**2, axis=-1) - (t @ u) ** 2
-    q_rx_m = np.sum(r**2, axis=-1) - (r @ u) ** 2
-    path_m = (q_tx_m[:, None] + q_rx_m[None, :]) / (2.0 * max(range_m, 1e-3))
-    return vector * np.exp(-2j * np.pi / config.wavelength_m * path_m).astype(np.complex64)
+    q_tx_m = np.sum(t**2, axis=-1) - (u @ t.T) ** 2  # (P, T)
+    q_rx_m = np.sum(r**2, axis=-1) - (u @ r.T) ** 2  # (P, R)
+    path_m = (q_tx_m[:, :, None] + q_rx_m[:, None, :]) / (
+        2.0 * np.maximum(np.asarray(range_m, float), 1e-3)[:, None, None]
+    )
+    return vectors * np.exp(-2j * np.pi / config.wavelength_m * path_m).astype(np.complex64)
 
 
-def _refine(log_power: np.ndarray, near: float, half_width: int = 3) -> float:
-    """Fractional position of the maximum of ``log_power`` within +/- half_width bins."""
-    n = log_power.size
-    bins = (int(round(near)) + np.arange(-half_width, half_width + 1)) % n
-    best = int(bins[np.argmax(log_power[bins])])
-    offset = parabolic_offset(log_power[(best - 1) % n], log_power[best],
-                              log_power[(best + 1) % n])
-    position = best + float(offset)
-    # unwrap next to ``near`` (the spectrum is circular)
+def _refine(log_power: np.ndarray, near: np.ndarray, half_width: int = 3) -> np.ndarray:
+    """Per row, fractional position of the maximum within +/- half_width bins of ``near``.
+
+    Log-parabolic interpolation around the best bin; the spectrum is circular and the
+    result is unwrapped next to ``near``.
+    """
+    n = log_power.shape[-1]
+    near = np.asarray(near, float)
+    rows = np.arange(log_power.shape[0])[:, None]
+    window = (np.rint(near).astype(int)[:, None] + np.arange(-half_width, half_width + 1)) % n
+    best = window[np.arange(window.shape[0]), np.argmax(log_power[rows, window], axis=1)]
+    r = rows[:, 0]
+    offset = parabolic_offset(log_power[r, (best - 1) % n], log_power[r, best],
+                              log_power[r, (best + 1) % n])
+    position = best + offset
     return position + n * np.round((near - position) / n)
 
 
 def _cell_azimuths(
-    vector: np.ndarray,
-    range_m: float,
+    vectors: np.ndarray,
+    range_m: np.ndarray,
     config: RadarConfig,
     array: AntennaArray,
     angle: _AngleSpectrum,
     *,
     dynamic_range_db: float,
-) -> list[tuple[float, float, np.ndarray]]:
-    """Azimuth peaks of one range-Doppler cell: ``[(u_x, dB below strongest, focused)]``.
+    log_noise_floor: np.ndarray,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Azimuth peaks of each range-Doppler cell.
 
     1. focus at broadside, take the strongest ULA-FFT peak; 2. refocus there and keep
-    every local maximum within ``dynamic_range_db`` of the strongest; 3. refocus on
-    each and refine its position (log-parabolic interpolation of the zero-padded FFT).
-    ``u_x = sin(az) cos(el)``.
+    every local maximum within ``dynamic_range_db`` of the strongest and (except the
+    strongest) above ``exp(log_noise_floor)``; 3. refocus on each and refine its
+    position (log-parabolic interpolation of the zero-padded FFT).
+
+    Returns
+    -------
+    owner : (D,) int
+        Index of the cell (peak) each azimuth belongs to, strongest first per cell.
+    u_x : (D,)
+        ``sin(az) cos(el)``.
+    relative_db : (D,)
+        Power relative to the cell's strongest azimuth peak (0 for it).
+    focused : (D, T, R)
+        The cell's channels focused on that direction (for elevation).
     """
-    first = angle.log_power(_near_field_focus(vector, range_m, 0.0, config, array))
-    u_strongest = angle.sine(_refine(first, float(np.argmax(first))))
-    log_power = angle.log_power(_near_field_focus(vector, range_m, u_strongest, config, array))
-    left, right = np.roll(log_power, 1), np.roll(log_power, -1)
-    bins = np.flatnonzero((log_power > left) & (log_power >= right))
-    relative = (log_power[bins] - log_power[bins].max()) * (10.0 / np.log(10.0))
-    keep = relative >= -abs(dynamic_range_db)
-    results = []
-    for k in np.argsort(-relative)[keep[np.argsort(-relative)]]:
-        u_guess = angle.sine(float(bins[k]))
-        focused = _near_field_focus(vector, range_m, u_guess, config, array)
-        u_x = angle.sine(_refine(angle.log_power(focused), float(bins[k])))
-        if abs(u_x) <= 1.0:
-            results.append((u_x, float(relative[k]), focused))
-    return results
+    n_cells = vectors.shape[0]
+    first = angle.log_power(_near_field_focus(vectors, range_m, np.zeros(n_cells), config,
+                                              array))
+    u_strongest = angle.sine(_refine(first, np.argmax(first, axis=1)))
+    log_power = angle.log_power(
+        _near_field_focus(vectors, range_m, u_strongest, config, array)
+    )
+    left, right = np.roll(log_power, 1, axis=1), np.roll(log_power, -1, axis=1)
+    is_peak = (log_power > left) & (log_power >= right)
+    relative_db = (log_power - np.max(np.where(is_peak, log_power, -np.inf), axis=1,
+                                      keepdims=True)) * (10.0 / np.log(10.0))
+    keep = is_peak & (relative_db >= -abs(dynamic_range_db)) & (
+        (log_power >= np.asarray(log_noise_floor)[:, None]) | (relative_db >= 0.0)
+    )
+    owner, bins = np.nonzero(keep)
+    order = np.lexsort((-relative_db[owner, bins], owner))  # by cell, strongest first
+    owner, bins = owner[order], bins[order]
+    focused = _near_field_focus(vectors[owner], range_m[owner], angle.sine(bins), config,
+                                array)
+    u_x = angle.sine(_refine(angle.log_power(focused), bins))
+    inside = np.abs(u_x) <= 1.0
+    return owner[inside], u_x[inside], relative_db[owner, bins][inside], focused[inside]
 
 
-def _elevation(
-    vector: np.ndarray,
-    u_x: float,
+def _elevations(
+    focused: np.ndarray,
+    u_x: np.ndarray,
     config: RadarConfig,
     array: AntennaArray,
     max_elevation_rad: float,
-) -> float:
+) -> np.ndarray:
     """Elevation from the elevation rows: Bartlett scan of ``u_z`` at fixed ``u_x``.
 
-    The ``u_x`` phase of every channel is removed and the channels of each elevation
-    row are summed (coherently, so each row weighs by its channel count); the
-    ``u_z`` maximising ``|sum_q y_q exp(+j 2 pi u_z z_q / lambda)|`` on a uniform grid,
-    refined by log-parabolic interpolation, gives ``el = arcsin(u_z)``.
+    For each detection the ``u_x`` phase of every channel is removed and the channels
+    of each elevation row are summed (coherently, so each row weighs by its channel
+    count); the ``u_z`` maximising ``|sum_q y_q exp(+j 2 pi u_z z_q / lambda)|`` on a
+    uniform grid, refined by log-parabolic interpolation, gives ``el = arcsin(u_z)``.
+    ``focused`` (D, T, R), ``u_x`` (D,); returns (D,) radians.
     """
     rows = array.elevation_rows()
-    if len(rows) < 2:
-        return 0.0
+    if len(rows) < 2 or focused.shape[0] == 0:
+        return np.zeros(focused.shape[0])
     virtual_m = array.virtual_positions_m
     wavenumber = 2.0 * np.pi / config.wavelength_m
     row_sums, row_z_m = [], []
     for tx, rx in rows.values():
         x_m = virtual_m[tx, rx, 0]
-        row_sums.append(np.sum(vector[tx, rx] * np.exp(1j * wavenumber * u_x * x_m)))
+        derotate = np.exp(1j * wavenumber * np.outer(u_x, x_m))  # (D, C_q)
+        row_sums.append(np.sum(focused[:, tx, rx] * derotate, axis=1))
         row_z_m.append(float(np.mean(virtual_m[tx, rx, 2])))
     u_limit = np.sin(min(abs(max_elevation_rad), np.pi / 2))
     u_grid = np.linspace(-u_limit, u_limit, 801)
-    beams = np.exp(1j * wavenumber * np.outer(u_grid, row_z_m)) @ np.array(row_sums)
-    log_power = np.log(np.maximum(np.abs(beams) ** 2, np.finfo(float).tiny))
-    best = int(np.argmax(log_power))
-    u_z = u_grid[best]
-    if 0 < best < u_grid.size - 1:
-        offset = parabolic_offset(log_power[best - 1], log_power[best], log_power[best + 1])
-        u_z += float(offset) * (u_grid[1] - u_grid[0])
-    return float(np.arcsin(np.clip(u_z, -1.0, 1.0)))
+    beams = np.stack(row_sums, axis=1) @ np.exp(1j * wavenumber * np.outer(row_z_m, u_grid))
+    log_power = np.log(np.maximum(np.abs(beams) ** 2, np.finfo(float).tiny))  # (D, G)
+    best = np.argmax(log_power, axis=1)
+    d = np.arange(best.size)
+    interior = (best > 0) & (best < u_grid.size - 1)
+    lo, hi = np.clip(best - 1, 0, None), np.clip(best + 1, None, u_grid.size - 1)
+    offset = np.where(interior, parabolic_offset(log_power[d, lo], log_power[d, best],
+                                                 log_power[d, hi]), 0.0)
+    u_z = u_grid[best] + offset * (u_grid[1] - u_grid[0])
+    return np.arcsin(np.clip(u_z, -1.0, 1.0))

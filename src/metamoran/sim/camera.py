@@ -343,13 +343,22 @@ def _hit_normals(
 
 
 def _ground_texture(points_m: np.ndarray) -> np.ndarray:
-    """Asphalt brightness factor ~[0.8, 1.2] from two octaves of value noise in x, y."""
+    """Asphalt brightness factor ~[0.8, 1.2]: two octaves of bilinear value noise in x, y
+    (fine grain 5 cm, patches 1.5 m), fixed so that the ground looks the same in every
+    frame of a scene."""
     table = np.random.default_rng(20_210_614).uniform(-1.0, 1.0, size=(2, 97, 89))
     factor = np.ones(len(points_m))
-    for octave, (cell_m, weight) in enumerate(((0.07, 0.08), (1.3, 0.12))):
-        i = np.floor(points_m[:, 0] / cell_m).astype(np.int64) % 97
-        j = np.floor(points_m[:, 1] / cell_m).astype(np.int64) % 89
-        factor += weight * table[octave, i, j]
+    for octave, (cell_m, weight) in enumerate(((0.05, 0.07), (1.5, 0.12))):
+        gx, gy = points_m[:, 0] / cell_m, points_m[:, 1] / cell_m
+        ix, iy = np.floor(gx), np.floor(gy)
+        fx, fy = gx - ix, gy - iy
+        ix, iy = ix.astype(np.int64), iy.astype(np.int64)
+        noise = table[octave]
+        x0, x1, y0, y1 = ix % 97, (ix + 1) % 97, iy % 89, (iy + 1) % 89
+        value = (noise[x0, y0] * (1 - fx) + noise[x1, y0] * fx) * (1 - fy) + (
+            noise[x0, y1] * (1 - fx) + noise[x1, y1] * fx
+        ) * fy
+        factor += weight * value
     return factor
 
 
@@ -368,6 +377,5 @@ def _sunlit(surfaces: list, points_m: np.ndarray, sun: np.ndarray) -> np.ndarray
     objects = surfaces[:-1]
     if not objects:
         return np.ones(len(points_m))
-    directions = np.broadcast_to(sun, points_m.shape)
-    _, blocker = cast_rays(objects, points_m, directions, max_range_m=500.0)
+    _, blocker = cast_rays(objects, points_m, sun, max_range_m=500.0)
     return (blocker < 0).astype(np.float64)

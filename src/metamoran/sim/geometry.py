@@ -602,9 +602,10 @@ def cast_rays(
     an object's primitives are only tested on the rays that pass through the sphere
     bounding its axis-aligned box no farther than the nearest hit so far, and each
     primitive only on the rays through its own bounding sphere. When the rays share an
-    origin (a camera, a lidar) they are sorted once by elevation and an object's sphere
-    is only tested on the band of elevations it can subtend; parallel rays are sorted by
-    their offset across the common direction the same way. A 1224 x 1024 render of ~50
+    origin (a camera, a lidar) they are binned once by azimuth and elevation, and an
+    object is only tested on the bins its box can subtend (its screen-space bounding
+    rectangle); parallel rays are binned by their offsets across the common direction
+    the same way. A 1224 x 1024 render of ~50
     primitives then casts its rays in well under a second.
     """
     directions = np.asarray(directions, dtype=np.float64)
@@ -645,36 +646,49 @@ def cast_rays(
 
 
 class _RayBands:
-    """Rays sorted by one coordinate so a bounding sphere selects a contiguous band.
+    """Rays binned on a 2-D grid of one angle pair so a box selects a few bins.
 
-    Shared origin: the key is the ray's ``z`` direction cosine (sine of elevation);
-    a sphere seen under angular radius ``a`` from elevation ``e`` only meets rays with
-    elevation in ``[e - a, e + a]``. Parallel rays: the key is the origin's offset
-    along an axis perpendicular to the common direction; a sphere of radius ``r`` only
-    meets rays within ``r`` of its centre along it. Otherwise no band: every ray.
+    Shared origin: the keys are each ray's azimuth ``atan2(x, y)`` and elevation
+    ``asin(z)``; an axis-aligned box seen from the origin spans a conservative
+    azimuth/elevation rectangle (:func:`_angular_range`), so only rays in the bins
+    overlapping it can hit the box. Parallel rays: the keys are the origins' offsets
+    along two axes perpendicular to the common direction, and a box spans the range of
+    its projected corners. Otherwise no binning: every ray is a candidate.
     """
 
-    _MIN_RAYS_FOR_SORT = 4096
+    _MIN_RAYS_FOR_BINS = 4096
+    _N_BINS = 128
 
     def __init__(self, origins_m: np.ndarray, directions: np.ndarray) -> None:
         self.origins_m = origins_m
         self.directions = directions
+        self.n_rays = len(directions) if directions.ndim == 2 else len(origins_m)
         self.mode = "all"
-        n_rays = len(directions) if directions.ndim == 2 else len(origins_m)
-        self.n_rays = n_rays
-        if n_rays < self._MIN_RAYS_FOR_SORT:
+        if self.n_rays < self._MIN_RAYS_FOR_BINS:
             return
         if origins_m.ndim == 1:
             self.mode = "origin"
-            key = directions[:, 2]
+            keys = (
+                np.arctan2(directions[:, 0], directions[:, 1]),
+                np.arcsin(np.clip(directions[:, 2], -1.0, 1.0)),
+            )
         elif directions.ndim == 1:
             self.mode = "direction"
-            self.axis = _in_plane_axes(directions / np.linalg.norm(directions))[0]
-            key = origins_m @ self.axis
+            self.axes = _in_plane_axes(directions / np.linalg.norm(directions))
+            keys = (origins_m @ self.axes[0], origins_m @ self.axes[1])
         else:
             return
-        self.order = np.argsort(key, kind="stable")  # near-sorted input: fast timsort
-        self.sorted_key = key[self.order]
+        n = self._N_BINS
+        self.low = np.array([k.min() for k in keys])
+        span = np.array([k.max() for k in keys]) - self.low
+        self.width = np.where(span > 0, span / n, 1.0)
+        index = [
+            np.clip(((k - lo) / w).astype(np.int64), 0, n - 1)
+            for k, lo, w in zip(keys, self.low, self.width, strict=True)
+        ]
+        bins = (index[1] * n + index[0]).astype(np.uint16)  # row = second key
+        self.order = np.argsort(bins, kind="stable")  # radix sort for 16-bit keys
+        self.bin_start = np.searchsorted(bins[self.order], np.arange(n * n + 1))
 
     def origins_of(self, rays: np.ndarray) -> np.ndarray:
         return self.origins_m if self.origins_m.ndim == 1 else self.origins_m[rays]
@@ -682,33 +696,35 @@ class _RayBands:
     def directions_of(self, rays: np.ndarray) -> np.ndarray:
         return self.directions if self.directions.ndim == 1 else self.directions[rays]
 
-    def _band(self, center: np.ndarray, radius_m: float) -> np.ndarray | None:
-        """Indices of rays in the band of a sphere, None for all rays."""
+    def _candidates(self, bounds: tuple[np.ndarray, np.ndarray]) -> np.ndarray | None:
+        """Rays in the bins a box can reach, None for all rays."""
         if self.mode == "origin":
-            offset = center - self.origins_m
-            distance_m = float(np.linalg.norm(offset))
-            if distance_m <= radius_m:
+            ranges = _angular_range(bounds, self.origins_m)
+            if ranges is None:
                 return None
-            elevation = np.arcsin(np.clip(offset[2] / distance_m, -1.0, 1.0))
-            half_angle = np.arcsin(radius_m / distance_m)
-            low = np.sin(max(elevation - half_angle, -np.pi / 2))
-            high = np.sin(min(elevation + half_angle, np.pi / 2))
         elif self.mode == "direction":
-            key = float(center @ self.axis)
-            low, high = key - radius_m, key + radius_m
+            low, high = bounds
+            corners = np.array(np.meshgrid(*zip(low, high, strict=True))).reshape(3, -1).T
+            projected = corners @ np.stack(self.axes).T
+            ranges = (projected.min(axis=0), projected.max(axis=0))
         else:
             return None
-        start, stop = np.searchsorted(self.sorted_key, [low, high], side="left")
-        stop = np.searchsorted(self.sorted_key, high, side="right")
-        return self.order[start:stop]
+        n = self._N_BINS
+        first = np.floor((ranges[0] - self.low) / self.width).astype(np.int64)
+        last = np.floor((ranges[1] - self.low) / self.width).astype(np.int64)
+        if np.any(last < 0) or np.any(first > n - 1):
+            return np.zeros(0, dtype=np.int64)
+        first, last = np.clip(first, 0, n - 1), np.clip(last, 0, n - 1)
+        rows = np.arange(first[1], last[1] + 1)
+        starts = self.bin_start[rows * n + first[0]]
+        stops = self.bin_start[rows * n + last[0] + 1]
+        return np.concatenate([self.order[a:b] for a, b in zip(starts, stops, strict=True)])
 
     def rays_through(self, bounds: tuple[np.ndarray, np.ndarray], limit_t: np.ndarray):
         low, high = bounds
         if not np.all(np.isfinite(low)) or not np.all(np.isfinite(high)):
             return np.arange(self.n_rays)
-        center = (low + high) / 2
-        radius_m = float(np.linalg.norm(high - low) / 2) + 1e-6
-        band = self._band(center, radius_m)
+        band = self._candidates(bounds)
         if band is None:
             band = np.arange(self.n_rays)
         if band.size == 0:
@@ -717,6 +733,37 @@ class _RayBands:
             bounds, self.origins_of(band), self.directions_of(band), limit_t[band]
         )
         return band[hit]
+
+
+def _angular_range(
+    bounds: tuple[np.ndarray, np.ndarray], origin_m: np.ndarray
+) -> tuple[np.ndarray, np.ndarray] | None:
+    """Conservative (azimuth, elevation) ranges of a box seen from ``origin_m``.
+
+    Azimuth: the extreme corners of the footprint, unless the footprint holds the origin
+    or straddles the -y axis (where azimuth wraps): then the full circle. Elevation: with
+    the footprint between horizontal distances ``d_min`` and ``d_max``, the top edge is
+    seen at most at ``atan2(z_top, d_min)`` (or ``d_max`` below the origin), the bottom
+    at least at ``atan2(z_bottom, d_min)`` (or ``d_max`` above). None if the origin is
+    inside the box.
+    """
+    low = bounds[0] - origin_m
+    high = bounds[1] - origin_m
+    (x0, y0, z0), (x1, y1, z1) = low, high
+    inside_footprint = x0 <= 0 <= x1 and y0 <= 0 <= y1
+    if inside_footprint and z0 <= 0 <= z1:
+        return None
+    xs, ys = np.array([x0, x1, x0, x1]), np.array([y0, y0, y1, y1])
+    d_max = float(np.hypot(xs, ys).max())
+    d_min = float(np.hypot(max(x0, 0.0, -x1), max(y0, 0.0, -y1)))
+    if inside_footprint or (x0 <= 0 <= x1 and y1 < 0):
+        azimuth = (-np.pi, np.pi)
+    else:
+        corner_azimuth = np.arctan2(xs, ys)
+        azimuth = (corner_azimuth.min(), corner_azimuth.max())
+    elevation_high = np.arctan2(z1, d_min if z1 >= 0 else d_max)
+    elevation_low = np.arctan2(z0, d_min if z0 <= 0 else d_max)
+    return (np.array([azimuth[0], elevation_low]), np.array([azimuth[1], elevation_high]))
 
 
 def _rays_through_bounds(

@@ -154,6 +154,7 @@ def make_car(
     length_m: float = 4.5,
     width_m: float = 1.8,
     height_m: float = 1.5,
+    diffuse_spacing_m: float | None = None,
     color_rgb: tuple[float, float, float] = (0.55, 0.1, 0.1),
 ) -> SceneObject:
     """A passenger car: body panels (GO), wheels, corners, plates, diffuse skin.
@@ -176,6 +177,9 @@ def make_car(
         False for parked out-of-interest cars (clutter).
     length_m, width_m, height_m : float
         Size (sim-camera's :func:`~metamoran.sim.geometry.car_surfaces` boxes).
+    diffuse_spacing_m : float, optional
+        Grid of the diffuse skin scatterers: 0.25 m for a car of interest, 0.4 m for
+        clutter cars (the mean diffuse power does not depend on it, only its speckle).
     color_rgb : tuple
         Paint colour for the camera.
 
@@ -282,7 +286,9 @@ def make_car(
         parts.append(facet_scatterers(pts, nrm, area, wavelength_m=lam,
                                       reflectivity=METAL_REFLECTIVITY, roughness_rms_m=3e-4))
 
-    parts.append(_diffuse_on(primitives, spacing_m=0.25, sigma0=_PAINTED_METAL_SIGMA0, rng=rng))
+    spacing = diffuse_spacing_m or (0.25 if of_interest else 0.4)
+    parts.append(_diffuse_on(primitives, spacing_m=spacing, sigma0=_PAINTED_METAL_SIGMA0,
+                             rng=rng))
     scatterers = concat_scatterers(parts).with_velocity(velocity)
     return SceneObject(
         instance_id=instance_id, label="car", primitives=primitives,
@@ -480,7 +486,7 @@ def make_facade(
     - each window (pitch 3 m, one row per 3.2 m floor) is recessed: its four inner
       corners are trihedral-like reflectors sigma = 12 pi a^4 / lambda^2 with a drawn in
       5-12 cm (11-26 dBsm), cos^2 lobes about the wall normal; window glass a GO panel;
-    - diffuse brick/concrete sigma0 = -10 dB on a 0.6 m grid.
+    - diffuse brick/concrete sigma0 = -10 dB on a 0.9 m grid.
     A 20 m facade at 20-40 m then holds 20-40 dBsm in the strongest resolution cells
     (REFERENCE.md §1).
     """
@@ -517,7 +523,7 @@ def make_facade(
             peak_rcs_m2=12 * np.pi * a**4 / lam**2, exponent=2.0,
             phase_rad=rng.uniform(0, 2 * np.pi, len(corners)),
         ))
-    parts.append(_diffuse_on(primitives, spacing_m=0.6, sigma0=_BUILDING_SIGMA0, rng=rng))
+    parts.append(_diffuse_on(primitives, spacing_m=0.9, sigma0=_BUILDING_SIGMA0, rng=rng))
     return SceneObject(instance_id=instance_id, label="building", primitives=primitives,
                        scatterers=concat_scatterers(parts), color_rgb=color_rgb)
 
@@ -722,7 +728,7 @@ def make_ground(
     rng: np.random.Generator,
     min_range_m: float = 1.5,
     half_fov_rad: float = np.deg2rad(75.0),
-    n_points: int = 1500,
+    n_points: int = 1000,
 ) -> SceneObject:
     """Asphalt ground clutter (label ``ground``, no primitives: the scene's plane).
 

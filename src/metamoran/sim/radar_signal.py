@@ -61,8 +61,9 @@ __all__ = [
 _TAYLOR_TOLERANCE = 1e-6
 """Relative truncation error allowed in :func:`_sum_tones` (-120 dB of each tone)."""
 
-_MAX_TAYLOR_ARGUMENT_RAD = 6.0
-"""Above this phase spread per block :func:`_sum_tones` evaluates exponentials directly."""
+_MAX_TAYLOR_ARGUMENT_RAD = 1.5
+"""Largest phase spread |delta omega| x half block length in :func:`_sum_tones`; longer
+sample blocks are split (the series then needs ~10 terms for 1e-6)."""
 
 
 @dataclass(frozen=True)
@@ -166,45 +167,52 @@ def _sum_tones(amplitude: np.ndarray, omega: np.ndarray, n_samples: int) -> np.n
     Notes
     -----
     Equivalent to the literal sum (K x C x N complex exponentials) to a relative error
-    below ``_TAYLOR_TOLERANCE`` per tone, but computed as a few matrix products: with a
-    per-scatterer reference omega_k (channels differ by at most a few mrad/sample, the
-    array's path differences), exp(j omega n) = exp(j omega_k n) exp(j delta n_c)
-    sum_p (j delta M)^p / p! x^p with n = n_c + M x, |x| <= 1, so
-    s = sum_p x^p / p! [(A (j delta M)^p)^T @ E], E[k, n] = exp(j omega_k n). The series is
-    truncated where (|delta| M)^(P+1) / (P+1)! < tolerance; blocks whose spread is too
-    large for the series fall back to exponentials.
+    below ``_TAYLOR_TOLERANCE`` per tone, but computed as a few matrix products. With a
+    per-scatterer reference omega_k (channels differ by small amounts: the array's path
+    differences, Doppler), and the samples cut into blocks of centre n_b and half-length
+    M, exp(j omega n) = exp(j omega_k n) exp(j delta n_b) sum_p (j delta M)^p / p! x^p,
+    |x| <= 1, so each block is sum_p x^p / p! [(A exp(j delta n_b) (j delta M)^p)^T @ E]
+    with E[k, n] = exp(j omega_k n). Blocks are made short enough that |delta| M stays
+    below ``_MAX_TAYLOR_ARGUMENT_RAD`` and the series is cut where
+    (|delta| M)^(P+1) / (P+1)! < tolerance.
     """
     n_tones, n_rows = amplitude.shape
     out = np.zeros((n_rows, n_samples), np.complex64)
     if n_tones == 0:
         return out
     n = np.arange(n_samples, dtype=float)
-    centre = 0.5 * (n_samples - 1)
-    half_span = max(centre, 1.0)
-    x = (n - centre) / half_span
-    chunk = max(1, int(4_000_000 // max(n_rows, 1)))
+    chunk = max(1, int(2_000_000 // max(n_rows, 1)))
     for start in range(0, n_tones, chunk):
         amp = amplitude[start:start + chunk]
         om = omega[start:start + chunk]
         reference = 0.5 * (om.max(axis=1) + om.min(axis=1))
         delta = om - reference[:, None]
-        spread = float(np.abs(delta).max()) * half_span
-        if spread > _MAX_TAYLOR_ARGUMENT_RAD:
-            phase = om.T[:, :, None] * n[None, None, :]
-            out += np.einsum("ck,ckn->cn", amp.T, np.exp(1j * phase)).astype(np.complex64)
-            continue
-        order = 0
-        while spread ** (order + 1) / factorial(order + 1) > _TAYLOR_TOLERANCE:
-            order += 1
+        max_delta = float(np.abs(delta).max())
+        n_blocks = 1
+        while max_delta * 0.5 * (n_samples / n_blocks) > _MAX_TAYLOR_ARGUMENT_RAD:
+            n_blocks *= 2
+        n_blocks = min(n_blocks, n_samples)
+        edges = np.linspace(0, n_samples, n_blocks + 1).round().astype(int)
         basis = np.exp(1j * reference[:, None] * n[None, :]).astype(np.complex64)
-        term = (amp * np.exp(1j * delta * centre)).astype(np.complex64)
-        step = (1j * delta * half_span).astype(np.complex64)
-        power = np.ones(n_samples)
-        for p in range(order + 1):
-            out += (term.T @ basis) * (power / factorial(p)).astype(np.float32)
-            if p < order:
-                term = term * step
-                power = power * x
+        for lo, hi in zip(edges[:-1], edges[1:], strict=True):
+            centre = 0.5 * (lo + hi - 1)
+            half_span = max(0.5 * (hi - lo - 1), 1e-9)
+            x = (n[lo:hi] - centre) / half_span
+            spread = max_delta * half_span
+            order = 0
+            while spread ** (order + 1) / factorial(order + 1) > _TAYLOR_TOLERANCE:
+                order += 1
+            term = (amp * np.exp(1j * delta * centre)).astype(np.complex64)
+            step = (1j * delta * half_span).astype(np.complex64)
+            block_basis = np.ascontiguousarray(basis[:, lo:hi])
+            power = np.ones(hi - lo)
+            acc = np.zeros((n_rows, hi - lo), np.complex64)
+            for p in range(order + 1):
+                acc += (term.T @ block_basis) * (power / factorial(p)).astype(np.float32)
+                if p < order:
+                    term *= step
+                    power = power * x
+            out[:, lo:hi] += acc
     return out
 
 

@@ -162,19 +162,19 @@ def _merge_queries(class_logits: Any, mask_logits: Any, *, padded_hw: tuple[int,
         align_corners=False,
     )[0, :, :valid_h, :valid_w]
     owner = (mask_probabilities * scores[:, None, None]).argmax(dim=0)
-    segments = []
-    for query in range(mask_probabilities.shape[0]):
-        own_mask = mask_probabilities[query] >= mask_threshold
-        won = owner == query
-        final_mask = won & own_mask
-        own_area, won_area = int(own_mask.sum()), int(won.sum())
-        if own_area == 0 or won_area == 0 or not bool(final_mask.any()):
-            continue
-        if won_area / own_area < overlap_threshold:
-            continue
-        segment_id = len(segments) + 1
-        segment_map[final_mask.cpu().numpy()] = segment_id
-        segments.append((segment_id, int(class_ids[query]), float(scores[query])))
+    n_queries = mask_probabilities.shape[0]
+    own_area = (mask_probabilities >= mask_threshold).flatten(1).sum(dim=1)
+    won_area = torch.bincount(owner.flatten(), minlength=n_queries)
+    # A pixel is in its owner's final mask when the owner's own probability passes too.
+    in_final = mask_probabilities.gather(0, owner[None])[0] >= mask_threshold
+    final_area = torch.bincount(owner[in_final], minlength=n_queries)
+    valid = (own_area > 0) & (won_area > 0) & (final_area > 0)
+    valid &= won_area >= overlap_threshold * own_area.clamp(min=1)
+    segment_of_query = torch.zeros(n_queries, dtype=torch.int64, device=owner.device)
+    segment_of_query[valid] = torch.arange(1, int(valid.sum()) + 1, device=owner.device)
+    segment_map = (segment_of_query[owner] * in_final).to(torch.int32).cpu().numpy()
+    segments = [(int(segment_of_query[q]), int(class_ids[q]), float(scores[q]))
+                for q in torch.nonzero(valid).flatten().tolist()]
     return segment_map, segments
 
 

@@ -1,0 +1,42 @@
+"""``metamoran simulate``: write simulated capture bundles of a named scenario."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import click
+
+from ..sim.scenarios import SCENARIOS
+
+
+@click.command("simulate")
+@click.argument("scenario", type=click.Choice(SCENARIOS))
+@click.option("--out", "out_dir", required=True, type=click.Path(file_okay=False, path_type=Path),
+              help="Folder that receives the bundles DIR/<scenario>_<seed>_<i>/.")
+@click.option("--seed", default=0, show_default=True, type=click.IntRange(min=0),
+              help="Seed of every random choice (same seed, same bundles).")
+@click.option("--count", default=1, show_default=True, type=click.IntRange(min=1),
+              help="Number of scenes (indices 0..K-1).")
+def command(scenario: str, out_dir: Path, seed: int, count: int) -> None:
+    """Simulate COUNT scenes of SCENARIO as capture bundles (CAPTURE_FORMAT.md).
+
+    Each bundle holds the MMWCAS radar files with their *.mmwave.json, the camera image,
+    segmentation.json, mono_depth.npy, lidar.npy and truth.json (radar-only scenes
+    have no camera products). Scenarios: depth-los, depth-plos (carts as occluders),
+    long-range-static, long-range-moving, radar-only, reflectivity, orientation.
+    """
+    from tqdm import tqdm
+
+    from ..sim.bundle import simulate_capture
+
+    out_dir.mkdir(parents=True, exist_ok=True)
+    indices = range(count)
+    progress = tqdm(indices, desc=f"simulate {scenario}", unit="scene",
+                    disable=count <= 1, file=click.get_text_stream("stderr"))
+    for index in progress:
+        path = simulate_capture(scenario, out_dir / f"{scenario}_{seed}_{index}", seed=seed,
+                                index=index)
+        if count <= 1:
+            click.echo(str(path))
+    if count > 1:
+        click.echo(str(out_dir))
