@@ -4,8 +4,8 @@ import json
 
 import numpy as np
 import pytest
-from fixtures.point_targets import PointTarget, point_target_cube
 
+from fixtures.point_targets import PointTarget, point_target_cube
 from metamoran.cli.main import main
 from metamoran.radar.array import mmwcas_array
 from metamoran.radar.config import PRESETS

@@ -2,8 +2,8 @@
 
 import numpy as np
 import pytest
-from fixtures.point_targets import PointTarget, point_target_cube
 
+from fixtures.point_targets import PointTarget, point_target_cube
 from metamoran.constants import SPEED_OF_LIGHT_M_PER_S
 from metamoran.radar.array import MMWCAS_ELEMENT_SPACING_M, mmwcas_array
 from metamoran.radar.beamforming import (

@@ -7,8 +7,8 @@ once; two equal targets 2 deg apart at the same range resolved.
 
 import numpy as np
 import pytest
-from fixtures.point_targets import PointTarget, point_target_cube, position_at_m
 
+from fixtures.point_targets import PointTarget, point_target_cube, position_at_m
 from metamoran.radar.array import mmwcas_array
 from metamoran.radar.config import PRESETS
 from metamoran.radar.detect import Detection, detect_targets
@@ -123,3 +123,23 @@ def test_detection_json_and_bad_input():
         detect_targets(np.zeros((4, 12, 16, 256), np.complex64), CONFIG, ARRAY)
     with pytest.raises(ValueError, match="complex"):
         detect_targets(np.zeros((64, 12, 16, 256)), CONFIG, ARRAY)
+
+
+def test_long_range_preset_far_targets():
+    # The 60 m bucket of the paper (11.6 cm bins): other slope, rate and sample count.
+    config = PRESETS["range-60m"].with_(n_loops=32)
+    frame_centre_s = 0.5 * config.n_loops * config.loop_period_s
+    v_mps = 0.4 * config.max_velocity_mps
+    targets = [_target(24.0, -7.0), _target(51.5, 16.0, velocity_mps=v_mps)]
+    rng = np.random.default_rng(15)
+    cube = point_target_cube(config, ARRAY, targets, noise_std=2.0, rng=rng)
+    detections = detect_targets(cube, config, ARRAY)
+    assert len(detections) == 2
+    for target in targets:
+        p = position_at_m(target, frame_centre_s)
+        range_m, azimuth_rad = np.linalg.norm(p), np.arctan2(p[0], p[1])
+        found = min(detections, key=lambda d: abs(d.range_m - range_m))
+        assert abs(found.range_m - range_m) <= 0.25 * config.range_resolution_m
+        assert abs(np.rad2deg(found.azimuth_rad - azimuth_rad)) <= 0.2
+        radial = np.asarray(target.velocity_mps, float)
+        assert abs(found.velocity_mps - radial) <= 0.5 * config.velocity_resolution_mps

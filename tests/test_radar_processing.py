@@ -2,8 +2,8 @@
 
 import numpy as np
 import pytest
-from fixtures.point_targets import PointTarget, point_target_cube, sample_times_s
 
+from fixtures.point_targets import PointTarget, point_target_cube, sample_times_s
 from metamoran.constants import SPEED_OF_LIGHT_M_PER_S
 from metamoran.radar.array import mmwcas_array
 from metamoran.radar.beamforming import steering_vectors

@@ -128,7 +128,8 @@ def matched_filter(
         block = depths_m[start : start + step]
         points = contour.shifted_to(block)  # (d, P, 3)
         delays = round_trip_delays_s(points, channels)  # (d, P, C)
-        values = spectrum.at_delay(delays) * np.exp(-1j * carrier_phase_rad(delays, config))
+        values = spectrum.at_delay(delays)
+        values *= _unit_phasor(-carrier_phase_rad(delays, config))
         per_point = values.sum(axis=-1)  # (d, P): beamformer output at each point
         power[start : start + step] = _combine(per_point, coherent)
     return MatchedFilterResult(depths_m, _normalise(power, n_points, channels), coherent)
@@ -162,6 +163,17 @@ def matched_filter_literal(
                 for p in points
             )
     return MatchedFilterResult(depths_m, _normalise(power, n_points, channels), coherent)
+
+
+def _unit_phasor(phase_rad: np.ndarray) -> np.ndarray:
+    """``exp(j phase)``, reduced modulo 2 pi in float64 then evaluated in float32."""
+    turns = phase_rad * (1 / (2 * np.pi))
+    turns -= np.floor(turns)
+    angle = (2 * np.pi * turns).astype(np.float32)
+    out = np.empty(angle.shape, np.complex64)
+    np.cos(angle, out=out.real)
+    np.sin(angle, out=out.imag)
+    return out
 
 
 def _combine(per_point: np.ndarray, coherent: bool) -> np.ndarray:

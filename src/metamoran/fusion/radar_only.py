@@ -365,6 +365,9 @@ def radar_only_objects_from_cube(
     n_azimuth_fft: int = 512,
     azimuth_window: str | None = "hann",
     max_objects: int | None = None,
+    clutter_floor: bool = True,
+    clutter_margin_sigmas: float = 3.0,
+    min_clutter_points: int = 40,
 ) -> list[RadarOnlyObject]:
     """CFAR peaks, DBSCAN clusters, boxes, depth and class of each object.
 
@@ -400,6 +403,15 @@ def radar_only_objects_from_cube(
         Taper across the ULA (default Hann: sidelobes 31 dB down).
     max_objects : int, optional
         At most this many objects.
+    clutter_floor : bool
+        Drop peaks that do not rise above the distributed ground return
+        (:func:`_above_clutter_floor`): "clutter-free" scenes still have a ground,
+        whose patches near the radar are as strong as a person at 10 m.
+    clutter_margin_sigmas : float
+        Margin of the floor in robust standard deviations of the peaks about it.
+    min_clutter_points : int
+        With fewer CFAR peaks than this there is no ground field to model and no peak
+        is dropped.
 
     Returns
     -------
@@ -433,6 +445,10 @@ def radar_only_objects_from_cube(
         pfa=pfa, guard_cells=guard_cells, training_cells=training_cells,
         min_range_m=min_range_m, max_range_m=max_range_m,
     )
+    if clutter_floor:
+        keep = _above_clutter_floor(points, powers, margin_sigmas=clutter_margin_sigmas,
+                                    min_points=min_clutter_points)
+        points, powers = points[keep], powers[keep]
     if len(points) == 0:
         return []
     clusters = _clusters(points, powers, eps_m=cluster_eps_m)
@@ -499,6 +515,30 @@ def _cfar_points(
         [ranges * np.sin(azimuths), ranges * np.cos(azimuths), np.zeros_like(ranges)], axis=1
     )
     return points, np.array([p.power for p in peaks])[keep]
+
+
+def _above_clutter_floor(
+    points_m: np.ndarray, powers: np.ndarray, *, margin_sigmas: float, min_points: int
+) -> np.ndarray:
+    """Peaks above the ground-clutter floor fitted to all peaks against log-range.
+
+    A constant-gamma ground (sigma0 = gamma sin(psi)) gives peaks whose power falls
+    as a power law of range; objects are a few peaks far above it. The floor is the
+    Theil-Sen line of peak power (dB) against log10(range) over all peaks (robust to
+    the object's peaks, a minority) plus ``margin_sigmas`` robust standard deviations
+    (1.4826 MAD) of the residuals. Returns a boolean mask of the peaks above it.
+    """
+    from scipy.stats import theilslopes
+
+    if len(powers) < min_points:
+        return np.ones(len(powers), dtype=bool)
+    log_range = np.log10(np.linalg.norm(points_m, axis=1))
+    power_db = 10.0 * np.log10(powers)
+    slope, intercept, _, _ = theilslopes(power_db, log_range)
+    residual = power_db - (intercept + slope * log_range)
+    centre = np.median(residual)
+    sigma = 1.4826 * np.median(np.abs(residual - centre))
+    return residual > centre + margin_sigmas * sigma
 
 
 def _clusters(points_m: np.ndarray, powers: np.ndarray, *, eps_m: float) -> list[np.ndarray]:

@@ -108,11 +108,20 @@ def round_trip_delays_s(points_m: np.ndarray, channels: ChannelSet) -> np.ndarra
     Returns
     -------
     ndarray, shape (..., n_channels)
+
+    Notes
+    -----
+    ``|p - a| = sqrt(|p|^2 - 2 p.a + |a|^2)``, evaluated with one matrix product per
+    antenna set instead of forming ``p - a`` (same value, far less memory traffic).
     """
-    points_m = np.asarray(points_m, dtype=np.float64)[..., None, :]
-    to_tx = np.linalg.norm(points_m - channels.tx_positions_m, axis=-1)
-    to_rx = np.linalg.norm(points_m - channels.rx_positions_m, axis=-1)
-    return (to_tx + to_rx) / SPEED_OF_LIGHT_M_PER_S
+    points_m = np.asarray(points_m, dtype=np.float64)
+    norm2 = np.sum(points_m**2, axis=-1)[..., None]
+    total = np.zeros(points_m.shape[:-1] + (channels.n_channels,))
+    for antennas in (channels.tx_positions_m, channels.rx_positions_m):
+        total += np.sqrt(np.maximum(
+            norm2 - 2.0 * points_m @ antennas.T + np.sum(antennas**2, axis=-1), 0.0
+        ))
+    return total / SPEED_OF_LIGHT_M_PER_S
 
 
 def carrier_phase_rad(delay_s: np.ndarray, config: RadarConfig) -> np.ndarray:
@@ -158,7 +167,8 @@ def synthesize_template(
 class RangeSpectrum:
     """Zero-padded range spectrum of each channel, for evaluation at any delay.
 
-    ``values[c, k] = sum_n h[c, n] exp(-j 2 pi k n / n_fft)``, ``n_fft = pad * N``.
+    ``values[k, c] = sum_n h[c, n] exp(-j 2 pi k n / n_fft)``, ``n_fft = pad * N``
+    (bin-major, complex64: the channels of one point are read from neighbouring rows).
     """
 
     values: np.ndarray
@@ -174,7 +184,7 @@ class RangeSpectrum:
 
         Returns
         -------
-        ndarray, complex, same shape
+        ndarray, complex64, same shape
 
         Notes
         -----
@@ -183,18 +193,23 @@ class RangeSpectrum:
         Dirichlet kernel's curvature over 1/16 of a bin), far below noise.
         """
         cfg = self.config
-        position = (cfg.slope_hz_per_s * delay_s / cfg.sample_rate_hz) * self.n_fft
+        position = delay_s * (cfg.slope_hz_per_s / cfg.sample_rate_hz * self.n_fft)
         lower = np.floor(position)
-        frac = position - lower
-        lower = lower.astype(np.int64) % self.n_fft
-        upper = (lower + 1) % self.n_fft
-        n_ch = self.values.shape[0]
-        offsets = np.arange(n_ch) * self.n_fft
+        frac = (position - lower).astype(np.float32)
+        n_ch = self.values.shape[1]
+        index = (lower.astype(np.int64) % self.n_fft) * n_ch + np.arange(n_ch)
         flat = self.values.reshape(-1)
-        return flat[lower + offsets] * (1 - frac) + flat[upper + offsets] * frac
+        low = flat[index]
+        index += n_ch
+        index[index >= flat.size] -= flat.size
+        high = flat[index]
+        return low + (high - low) * frac
 
 
 def range_spectrum(samples: np.ndarray, config: RadarConfig, *, pad: int = 16) -> RangeSpectrum:
     """Zero-padded FFT of each channel's samples (no window: exact correlation)."""
+    from ..radar.processing import range_fft
+
     n_fft = int(pad) * samples.shape[-1]
-    return RangeSpectrum(np.fft.fft(samples, n=n_fft, axis=-1), n_fft, config)
+    spectrum = range_fft(samples, window=None, n_fft=n_fft)
+    return RangeSpectrum(np.ascontiguousarray(spectrum.T, dtype=np.complex64), n_fft, config)

@@ -23,7 +23,6 @@ from .config import RadarConfig
 from .processing import (
     WindowSpec,
     compensate_tdm_doppler,
-    doppler_velocities_mps,
     range_bin_to_m,
     window_weights,
 )
@@ -276,7 +275,7 @@ def _angles_of_peaks(
     range_bin = np.array([p.index[1] for p in peaks])
     unshifted = (shifted - n_doppler // 2) % n_doppler
     vectors = _doppler_vectors(spectrum, unshifted, range_bin)  # (P, T, R)
-    velocity_step_mps = config.wavelength_m / (2.0 * n_doppler * config.loop_period_s)
+    velocity_step_mps = config.velocity_resolution_mps * config.n_loops / n_doppler
     velocity_mps = np.array([(p.position[0] - n_doppler // 2) for p in peaks]) * (
         velocity_step_mps
     )

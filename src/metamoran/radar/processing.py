@@ -29,6 +29,7 @@ import scipy.fft
 import scipy.signal
 
 from ..constants import SPEED_OF_LIGHT_M_PER_S
+from .array import AntennaArray
 from .config import RadarConfig
 
 __all__ = [
@@ -409,7 +410,7 @@ def range_doppler_map(
 def range_azimuth_map(
     cube: np.ndarray,
     config: RadarConfig,
-    array,
+    array: AntennaArray,
     *,
     method: str = "fft",
     beamformer_options: dict | None = None,

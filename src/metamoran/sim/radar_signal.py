@@ -150,8 +150,11 @@ def if_filter_gain(beat_freq_hz: np.ndarray, *, sample_rate_hz: float) -> np.nda
 # --- tone synthesis -----------------------------------------------------------------
 
 
-def _sum_tones(amplitude: np.ndarray, omega: np.ndarray, n_samples: int) -> np.ndarray:
-    """s[c, n] = sum_k amplitude[k, c] exp(j omega[k, c] n), n = 0 .. n_samples-1.
+def _sum_tones(
+    amplitude: np.ndarray, omega: np.ndarray, n_samples: int,
+    chirp_rate: np.ndarray | None = None,
+) -> np.ndarray:
+    """s[c, n] = sum_k amplitude[k, c] exp(j (omega[k, c] n + beta[k] n^2)), n = 0..N-1.
 
     Parameters
     ----------
@@ -159,6 +162,9 @@ def _sum_tones(amplitude: np.ndarray, omega: np.ndarray, n_samples: int) -> np.n
     omega : ndarray, shape (K, C)
         Beat frequency in radians per sample.
     n_samples : int
+    chirp_rate : ndarray, shape (K,), optional
+        beta, radians per sample^2: the beat-frequency drift of a moving scatterer within
+        a chirp (2 pi S dtau/dt / fs^2), the same on every channel to < 1e-6 of itself.
 
     Returns
     -------
@@ -193,7 +199,10 @@ def _sum_tones(amplitude: np.ndarray, omega: np.ndarray, n_samples: int) -> np.n
             n_blocks *= 2
         n_blocks = min(n_blocks, n_samples)
         edges = np.linspace(0, n_samples, n_blocks + 1).round().astype(int)
-        basis = np.exp(1j * reference[:, None] * n[None, :]).astype(np.complex64)
+        basis_phase = reference[:, None] * n[None, :]
+        if chirp_rate is not None:
+            basis_phase = basis_phase + chirp_rate[start:start + chunk, None] * n[None, :] ** 2
+        basis = np.exp(1j * basis_phase).astype(np.complex64)
         for lo, hi in zip(edges[:-1], edges[1:], strict=True):
             centre = 0.5 * (lo + hi - 1)
             half_span = max(0.5 * (hi - lo - 1), 1e-9)
@@ -242,10 +251,11 @@ def _channel_tones(
     delay_offset_s: np.ndarray,
     gain: np.ndarray,
 ) -> tuple[np.ndarray, np.ndarray]:
-    """Complex amplitude (counts) and beat frequency (rad/sample) per scatterer and channel.
+    """Complex amplitude (counts), beat frequency (rad/sample) and chirp rate per channel.
 
     ``positions_m`` (K, 3) at the ADC start of the chirp; ``tx_m`` (T, 3), ``rx_m``
-    (R, 3). Returns arrays (K, T, R).
+    (R, 3). Returns amplitude and omega (K, T, R) and the within-chirp drift of the beat
+    frequency beta = 2 pi S dtau/dt / fs^2 (K,) (rad/sample^2, channel mean).
     """
     to_tx = positions_m[:, None, :] - tx_m[None, :, :]
     to_rx = positions_m[:, None, :] - rx_m[None, :, :]
@@ -275,7 +285,8 @@ def _channel_tones(
                               sample_rate_hz=config.sample_rate_hz)
     amplitude = (scale * amplitude_sqrt_w * sqrt_rcs_m[:, None, None] * passband
                  * np.exp(1j * phase))
-    return amplitude * gain[None], omega
+    chirp_rate = 2.0 * np.pi * slope * tau_rate.mean(axis=(1, 2)) / config.sample_rate_hz**2
+    return amplitude * gain[None], omega, chirp_rate
 
 
 def simulate_frames(
@@ -324,8 +335,10 @@ def simulate_frames(
     their contribution is computed once per virtual channel and broadcast over loops
     (the loops then differ only by noise): exactly the per-chirp model for v = 0.
     Moving scatterers are evaluated per chirp at their position at that chirp's ADC
-    start, with the Doppler term f0 dtau/dt in the beat frequency; the neglected term
-    S (dtau/dt) t^2 is below 1e-3 cycles for 30 m/s (REFERENCE.md IF model).
+    start, with tau(t) = tau + (dtau/dt) t inside the chirp: the Doppler term f0 dtau/dt
+    in the beat frequency and the range-migration chirp S (dtau/dt) t^2 (0.1 rad over a
+    40 us chirp at 30 m/s); only the S (dtau/dt)^2 t^2 / 2 and S tau dtau/dt terms
+    (< 1e-6 rad) are dropped (REFERENCE.md IF model).
     Paper Sec. 3; REFERENCE.md §1.
     """
     if n_frames < 1:
@@ -367,7 +380,7 @@ def _static_chirps(
     n_tx, n_rx = array.n_tx, array.n_rx
     if len(scatterers) == 0:
         return np.zeros((n_tx, n_rx, config.n_samples), np.complex64)
-    amplitude, omega = _channel_tones(
+    amplitude, omega, _ = _channel_tones(
         scatterers.positions_m, scatterers.velocities_mps, scatterers.sqrt_rcs_m,
         array.tx_positions_m, array.rx_positions_m,
         config=config, budget=budget, delay_offset_s=delay, gain=gain,
@@ -399,7 +412,7 @@ def _moving_chirps(
         ).reshape(-1, 3)
         velocities = np.repeat(scatterers.velocities_mps, n_loops, axis=0)
         sqrt_rcs = np.repeat(scatterers.sqrt_rcs_m, n_loops)
-        amplitude, omega = _channel_tones(
+        amplitude, omega, chirp_rate = _channel_tones(
             positions, velocities, sqrt_rcs, array.tx_positions_m[tx:tx + 1],
             array.rx_positions_m, config=config, budget=budget,
             delay_offset_s=delay[tx:tx + 1], gain=gain[tx:tx + 1],
@@ -407,7 +420,8 @@ def _moving_chirps(
         # (K*L, 1, R) -> rows (L, R) per scatterer: (K, L*R)
         amplitude = amplitude.reshape(k, n_loops, n_rx).reshape(k, -1)
         omega = omega.reshape(k, n_loops, n_rx).reshape(k, -1)
-        out[:, tx] = _sum_tones(amplitude, omega, config.n_samples).reshape(
+        chirp_rate = chirp_rate.reshape(k, n_loops).mean(axis=1)
+        out[:, tx] = _sum_tones(amplitude, omega, config.n_samples, chirp_rate).reshape(
             n_loops, n_rx, config.n_samples
         )
     return out

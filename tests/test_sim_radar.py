@@ -1,0 +1,201 @@
+"""Unit physics of the radar simulator: IF model, timing, link budget, RCS models."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from metamoran.constants import SPEED_OF_LIGHT_M_PER_S
+from metamoran.radar.array import mmwcas_array
+from metamoran.radar.config import PRESETS
+from metamoran.sim import geometry
+from metamoran.sim.link_budget import (
+    DEFAULT_LINK_BUDGET,
+    counts_per_sqrt_watt,
+    element_gain_linear,
+    noise_std_counts,
+    radar_equation_amplitude_sqrt_w,
+)
+from metamoran.sim.radar_signal import (
+    ChannelMismatch,
+    _sum_tones,
+    radar_occlusion_factor,
+    simulate_frames,
+)
+from metamoran.sim.scatterers import (
+    ScattererSet,
+    curved_panel_scatterer,
+    cylinder_scatterers,
+    facet_scatterers,
+)
+from metamoran.sim.scene import Scene, SceneObject
+
+CONFIG = PRESETS["ti-default"]
+ARRAY = mmwcas_array()
+
+
+def _literal_if(position_m, velocity_mps, sqrt_rcs, tx, rx, loop, config=CONFIG):
+    """REFERENCE.md IF model written out for one channel and one chirp."""
+    slot = list(config.tx_order).index(tx)
+    t0 = (loop * config.n_chirps_per_loop + slot) * config.chirp_period_s + config.adc_start_time_s
+    t = np.arange(config.n_samples) / config.sample_rate_hz
+    p = position_m[None, :] + velocity_mps[None, :] * (t0 + t)[:, None]
+    tau = (np.linalg.norm(p - ARRAY.tx_positions_m[tx], axis=1)
+           + np.linalg.norm(p - ARRAY.rx_positions_m[rx], axis=1)) / SPEED_OF_LIGHT_M_PER_S
+    f0, slope = config.adc_start_freq_hz, config.slope_hz_per_s
+    p0 = position_m + velocity_mps * t0
+    r_t = np.linalg.norm(p0 - ARRAY.tx_positions_m[tx])
+    r_r = np.linalg.norm(p0 - ARRAY.rx_positions_m[rx])
+    g_t = element_gain_linear((p0 - ARRAY.tx_positions_m[tx]) / r_t)
+    g_r = element_gain_linear((p0 - ARRAY.rx_positions_m[rx]) / r_r)
+    amp = (counts_per_sqrt_watt(config.rx_gain_db) * sqrt_rcs * radar_equation_amplitude_sqrt_w(
+        wavelength_m=config.wavelength_m, range_tx_m=r_t, range_rx_m=r_r, gain_tx=g_t,
+        gain_rx=g_r))
+    return amp * np.exp(2j * np.pi * (f0 * tau + slope * tau * t - 0.5 * slope * tau**2))
+
+
+def test_sum_tones_matches_literal_sum():
+    rng = np.random.default_rng(0)
+    omega = rng.uniform(0, 6, 30)[:, None] + rng.normal(0, 0.02, (30, 64))
+    amplitude = rng.normal(size=(30, 64)) + 1j * rng.normal(size=(30, 64))
+    n = np.arange(300)
+    literal = np.einsum("kc,kcn->cn", amplitude, np.exp(1j * omega[:, :, None] * n))
+    got = _sum_tones(amplitude, omega, 300)
+    assert np.abs(got - literal).max() < 1e-5 * np.abs(literal).max()
+
+
+def test_static_point_matches_reference_if_model_on_every_channel():
+    position = np.array([2.0, 12.0, 0.5])
+    s = ScattererSet(position[None], np.array([1.0 + 0j]))
+    cube = simulate_frames(s, config=CONFIG, n_frames=1, noise=False, quantize=False)[0]
+    for tx, rx in [(0, 0), (11, 15), (5, 9), (3, 4)]:
+        expected = _literal_if(position, np.zeros(3), 1.0, tx, rx, loop=0)
+        np.testing.assert_allclose(cube[0, tx, rx], expected, rtol=2e-4,
+                                   atol=2e-4 * np.abs(expected).max())
+        np.testing.assert_array_equal(cube[17, tx, rx], cube[0, tx, rx])  # loops: same chirp
+
+
+def test_range_fft_puts_target_at_positive_bin():
+    range_m = 5.0
+    s = ScattererSet(np.array([[0.0, range_m, 0.0]]), np.array([1.0 + 0j]))
+    cube = simulate_frames(s, config=CONFIG, n_frames=1, noise=False, quantize=False)[0]
+    spectrum = np.abs(np.fft.fft(cube[0, 11, 0]))
+    tau = 2 * range_m / SPEED_OF_LIGHT_M_PER_S
+    expected_bin = CONFIG.slope_hz_per_s * tau / CONFIG.sample_rate_hz * CONFIG.n_samples
+    assert abs(int(np.argmax(spectrum)) - expected_bin) <= 1
+    assert 0 < expected_bin < CONFIG.n_samples / 2  # positive frequency, not its mirror
+    assert spectrum[CONFIG.n_samples - int(round(expected_bin))] < 0.01 * spectrum.max()
+
+
+def test_moving_point_follows_tdm_timing_across_slots_and_loops():
+    position = np.array([-1.0, 8.0, 0.0])
+    velocity = np.array([0.0, 3.0, 0.0])
+    s = ScattererSet(position[None], np.array([1.0 + 0j]), velocity[None])
+    cube = simulate_frames(s, config=CONFIG, n_frames=1, noise=False, quantize=False)[0]
+    for tx, rx, loop in [(11, 0, 0), (0, 3, 0), (6, 12, 40), (0, 3, 63)]:
+        expected = _literal_if(position, velocity, 1.0, tx, rx, loop)
+        np.testing.assert_allclose(cube[loop, tx, rx], expected, rtol=0,
+                                   atol=3e-3 * np.abs(expected).max())
+    # Doppler phase step between loops of one TX: 4 pi v T_loop / lambda (sampled sweep)
+    step = np.angle(np.vdot(cube[0, 11, 0], cube[1, 11, 0]))
+    expected_step = np.angle(np.exp(-4j * np.pi * 3.0 * CONFIG.loop_period_s
+                                    / CONFIG.wavelength_m * -1))
+    assert abs(np.angle(np.exp(1j * (step - expected_step)))) < 0.05
+
+
+def test_thermal_noise_level_is_ktbf_in_counts():
+    s = ScattererSet(np.zeros((0, 3)), np.zeros(0, complex))
+    cube = simulate_frames(s, config=CONFIG, n_frames=1, rng=np.random.default_rng(1),
+                           quantize=False)
+    expected = noise_std_counts(CONFIG.sample_rate_hz, CONFIG.rx_gain_db)
+    assert np.sqrt(np.mean(np.abs(cube) ** 2)) == pytest.approx(expected, rel=0.01)
+    # kT0 F fs at 8 Msps, NF 13 dB, 48 dB gain, 1 V full scale: ~47 counts rms
+    assert 30 < expected < 70
+
+
+def test_quantisation_gives_integers_and_clips_a_very_close_strong_target():
+    s = ScattererSet(np.array([[0.0, 0.6, 0.0]]), np.array([30.0 + 0j]))
+    cube = simulate_frames(s, config=CONFIG, n_frames=1, rng=np.random.default_rng(2))
+    assert np.all(cube.real == np.round(cube.real))
+    assert cube.real.max() == 32767 and cube.real.min() == -32768
+
+
+def test_channel_mismatch_scales_each_channel():
+    gain = np.ones((12, 16), complex)
+    gain[4, 7] = 0.5 * np.exp(1j * 1.0)
+    mismatch = ChannelMismatch(gain=gain, delay_s=np.zeros((12, 16)))
+    s = ScattererSet(np.array([[0.0, 8.0, 0.0]]), np.array([1.0 + 0j]))
+    ideal = simulate_frames(s, config=CONFIG, n_frames=1, noise=False, quantize=False)[0]
+    off = simulate_frames(s, config=CONFIG, n_frames=1, noise=False, quantize=False,
+                          mismatch=mismatch)[0]
+    np.testing.assert_allclose(off[0, 4, 7], ideal[0, 4, 7] * gain[4, 7], rtol=1e-4)
+    np.testing.assert_allclose(off[0, 4, 6], ideal[0, 4, 6], rtol=1e-6)
+
+
+def test_if_filter_suppresses_targets_beyond_maximum_range():
+    near = ScattererSet(np.array([[0.0, 0.5 * CONFIG.max_range_m, 0.0]]), np.array([1.0 + 0j]))
+    far = ScattererSet(np.array([[0.0, 1.3 * CONFIG.max_range_m, 0.0]]), np.array([1.0 + 0j]))
+    a = simulate_frames(near, config=CONFIG, n_frames=1, noise=False, quantize=False)[0, 0, 11, 0]
+    b = simulate_frames(far, config=CONFIG, n_frames=1, noise=False, quantize=False)[0, 0, 11, 0]
+    # beyond the range-law difference (1.3/0.5)^2 the IF filter removes >= 55 dB more
+    ratio_db = 20 * np.log10(np.abs(a).max() / np.abs(b).max()) - 40 * np.log10(1.3 / 0.5)
+    assert ratio_db > 55
+
+
+def test_radar_equation_falls_as_range_to_the_fourth_in_power():
+    r = np.array([10.0, 20.0])
+    amp = radar_equation_amplitude_sqrt_w(wavelength_m=0.0039, range_tx_m=r, range_rx_m=r,
+                                          gain_tx=1.0, gain_rx=1.0)
+    assert amp[0] / amp[1] == pytest.approx(4.0)
+    assert element_gain_linear(np.array([0.0, 1.0, 0.0])) == pytest.approx(10.0)
+    half = np.deg2rad(DEFAULT_LINK_BUDGET.azimuth_beamwidth_deg / 2)
+    assert element_gain_linear(np.array([np.sin(half), np.cos(half), 0.0])) == pytest.approx(5.0)
+
+
+def test_po_plate_far_field_rcs_is_4_pi_a2_over_lambda2():
+    lam = 0.0039
+    plate = geometry.Plate(np.array([0.0, 2000.0, 0.0]), np.array([0.0, -1.0, 0.0]), 0.1, 0.1)
+    samples = geometry.surface_points((plate,), 0.01)
+    s = facet_scatterers(samples.points_m, samples.normals, samples.area_m2, wavelength_m=lam)
+    coherent = abs(s.sqrt_rcs_m.sum()) ** 2  # far field: all facets in phase at normal
+    assert coherent == pytest.approx(4 * np.pi * 0.01**2 / lam**2, rel=1e-3)
+
+
+def test_go_panel_limits_mirror_and_far_field():
+    lam = 0.0039
+    flat = curved_panel_scatterer(np.array([0.0, 5.0, 0.0]), np.array([0.0, -1.0, 0.0]),
+                                  np.array([1.0, 0.0, 0.0]), half_width_m=2.0,
+                                  half_height_m=2.0, wavelength_m=lam)
+    assert flat.rcs_m2[0] == pytest.approx(np.pi * 5.0**2, rel=1e-6)  # mirror: pi R^2
+    radius = 0.5
+    sphere_like = curved_panel_scatterer(
+        np.array([0.0, 500.0, 0.0]), np.array([0.0, -1.0, 0.0]), np.array([1.0, 0.0, 0.0]),
+        half_width_m=np.pi / 2 * radius, half_height_m=np.pi / 2 * radius,
+        horizontal_tilt_rad=(-np.pi / 2, np.pi / 2), vertical_tilt_rad=(-np.pi / 2, np.pi / 2),
+        wavelength_m=lam)
+    assert sphere_like.rcs_m2[0] == pytest.approx(np.pi * radius**2, rel=2e-3)
+    off = curved_panel_scatterer(np.array([0.0, 5.0, 0.0]), np.array([-0.5, -1.0, 0.0]),
+                                 np.array([1.0, -0.5, 0.0]), half_width_m=0.2,
+                                 half_height_m=0.2, wavelength_m=lam)
+    assert off.rcs_m2[0] < 1e-6 * flat.rcs_m2[0]  # specular point far outside the panel
+
+
+def test_cylinder_segments_sum_to_finite_cylinder_far_field():
+    lam, radius, height = 0.0039, 0.05, 0.5
+    s = cylinder_scatterers(np.array([0.0, 3000.0, -0.25]), radius_m=radius, height_m=height,
+                            wavelength_m=lam, segment_m=0.05)
+    assert abs(s.sqrt_rcs_m.sum()) ** 2 == pytest.approx(2 * np.pi * radius * height**2 / lam,
+                                                          rel=0.02)
+
+
+def test_occlusion_attenuates_not_deletes():
+    wall = SceneObject(2, "wall", primitives=(geometry.Plate(
+        np.array([0.0, 5.0, 0.0]), np.array([0.0, -1.0, 0.0]), 2.0, 2.0),))
+    cart = SceneObject(3, "cart", primitives=(geometry.Box(np.array([1.5, 5.0, 0.0]),
+                                                           (0.5, 0.5, 2.0)),))
+    scene = Scene(objects=(wall, cart))
+    points = np.array([[0.0, 10.0, 0.0], [3.0, 10.0, 0.0], [-3.0, 10.0, 0.0]])
+    factor = radar_occlusion_factor(scene, points, array=ARRAY)
+    assert 20 * np.log10(factor[0]) == pytest.approx(-20.0, abs=0.01)
+    assert 20 * np.log10(factor[1]) == pytest.approx(-8.0, abs=0.01)
+    assert factor[2] == 1.0
