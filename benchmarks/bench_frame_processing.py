@@ -6,7 +6,8 @@ Frame: ``PRESETS["ti-default"]`` (12 TX x 16 RX x 64 loops x 256 samples), writt
 pages are in the OS cache, so "disk" means page cache). Timed: ``frame(1)`` (int16 ->
 complex64, TX reorder) + :func:`metamoran.radar.detect.detect_targets` (range FFT,
 Doppler FFT, non-coherent integration, CA-CFAR, TDM compensation, azimuth/elevation for
-the CFAR peaks). Target: median <= 40 ms on the 2-core development machine.
+the CFAR peaks), default single thread; ``all_cores_median_s`` is the same with
+``workers=-1``. Target: median <= 40 ms on the 2-core development machine.
 
 Baseline: the same chain written plainly, one virtual channel at a time in a Python loop
 (numpy.fft, complex128, window multiplied per channel, full Doppler spectra kept), with
@@ -15,7 +16,10 @@ the same CFAR and angle stage; it must find the same detections.
 
 from __future__ import annotations
 
+import os
+import statistics
 import tempfile
+import time
 from pathlib import Path
 
 import numpy as np
@@ -86,10 +90,23 @@ def _baseline(cube: np.ndarray, config, array) -> list:
     if not peaks:
         return []
     return detect_module._angles_of_peaks(
-        spectrum.astype(np.complex64), peaks, config, array, n_looks=n_tx * n_rx, pfa=1e-6,
+        list(spectrum.astype(np.complex64).transpose(1, 0, 2, 3)), peaks, config, array,
+        n_looks=n_tx * n_rx, pfa=1e-6,
         n_angle_fft=1024, angle_window=None, angle_dynamic_range_db=10.0,
         max_elevation_rad=np.deg2rad(40.0), workers=None,
     )
+
+
+def _median_cpu_seconds(fn, *, repeat: int = 21, warmup: int = 1) -> float:
+    """Median process CPU time (``time.process_time``) of ``fn()``."""
+    for _ in range(warmup):
+        fn()
+    samples = []
+    for _ in range(repeat):
+        start = time.process_time()
+        fn()
+        samples.append(time.process_time() - start)
+    return statistics.median(samples)
 
 
 def run() -> list[dict]:
@@ -112,21 +129,33 @@ def run() -> list[dict]:
         if len(found) != len(SCENE) or len(expected) != len(found):
             raise RuntimeError(f"detections: fast {len(found)}, baseline {len(expected)}, "
                                f"scene {len(SCENE)}")
+        for a, b in zip(sorted(found, key=lambda d: d.range_m),
+                        sorted(expected, key=lambda d: d.range_m), strict=True):
+            if abs(a.range_m - b.range_m) > 1e-3 or abs(a.azimuth_rad - b.azimuth_rad) > 1e-4:
+                raise RuntimeError(f"fast {a} differs from baseline {b}")
         fast_s = median_seconds(fast, repeat=21, warmup=3)
         read_s = median_seconds(read_only, repeat=21, warmup=1)
-        detect_s = median_seconds(lambda: detect_targets(read_only(), config, array),
-                                  repeat=21, warmup=1) - read_s
+        cube = read_only()
+        detect_s = median_seconds(lambda: detect_targets(cube, config, array),
+                                  repeat=21, warmup=1)
         baseline_s = median_seconds(baseline, repeat=5, warmup=1)
-        single_thread_s = median_seconds(
-            lambda: detect_targets(source.frame(1), config, array, workers=None),
+        threaded_s = median_seconds(
+            lambda: detect_targets(source.frame(1), config, array, workers=-1),
             repeat=21, warmup=1)
+        # CPU seconds of this process (all threads): much less sensitive than wall time
+        # to the other users of a shared machine; single-threaded it is what the chain
+        # costs on one idle core.
+        cpu_single_thread_s = _median_cpu_seconds(
+            lambda: detect_targets(source.frame(1), config, array, workers=None))
     return [
         record(
             "frame_processing", fast_s,
             baseline="per-channel Python loop, numpy.fft complex128 (same CFAR/angle stage)",
             baseline_median_s=baseline_s, target_median_s=TARGET_MEDIAN_S,
             met_target=bool(fast_s <= TARGET_MEDIAN_S), read_frame_median_s=read_s,
-            detect_median_s=detect_s, single_thread_median_s=single_thread_s,
+            detect_median_s=detect_s, all_cores_median_s=threaded_s,
+            cpu_single_thread_median_s=cpu_single_thread_s,
+            load_average_1min=os.getloadavg()[0], cpu_count=os.cpu_count(),
             n_detections=len(found), frame_shape=list(source.shape),
         )
     ]

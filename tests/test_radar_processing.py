@@ -114,8 +114,11 @@ def test_tdm_compensation_restores_the_steering_phase():
 def test_slot_delays_follow_tx_order_and_reject_silent_tx():
     delays = tx_slot_delays_s(CONFIG, 12)
     assert delays[11] == 0.0 and delays[0] == pytest.approx(11 * CONFIG.chirp_period_s)
+    azimuth_only = CONFIG.with_(tx_order=(11, 10, 9))
     with pytest.raises(ValueError, match="send no chirp"):
-        tx_slot_delays_s(CONFIG.with_(tx_order=(11, 10, 9)), 12)
+        tx_slot_delays_s(azimuth_only, 12)
+    delays = tx_slot_delays_s(azimuth_only, 12, silent_tx_delay_s=0.0)
+    assert delays[9] == pytest.approx(2 * CONFIG.chirp_period_s) and delays[0] == 0.0
 
 
 def test_window_weights_validation():

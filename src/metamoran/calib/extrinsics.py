@@ -15,7 +15,10 @@ less than the horizontal one; a reflector's range barely moves its pixel at all.
 ``PAIRS.json``::
 
     {"pairs": [{"range_m": 7.31, "azimuth_deg": -12.4, "elevation_deg": 1.5,
-                "pixel_uv": [412.3, 498.0]}, ...]}
+                "pixel_uv": [412.3, 498.0], "height_m": 0.42}, ...]}
+
+``height_m`` (optional) is the reflector's height above the radar origin measured by
+hand; it is fused with the radar's elevation (see :class:`MeasurementNoise`).
 
 References
 ----------
@@ -59,6 +62,9 @@ __all__ = [
 _MIN_PAIRS = 4
 """Minimal subset: 4 reflectors (8 pixel equations for 6 unknowns, and a well-posed PnP)."""
 
+_REFINED_CANDIDATES = 5
+"""RANSAC subsets (best PnP scores) that are refined before the final choice."""
+
 _CHI2_2DOF_999 = 13.815510557964274
 """99.9 % quantile of chi-square with 2 degrees of freedom (-2 ln 0.001): the inlier test
 on a whitened 2-D pixel residual."""
@@ -75,20 +81,27 @@ class ReflectorPairs:
         atan2(z, hypot(x, y)); CAPTURE_FORMAT.md).
     pixel_uv : ndarray, shape (n, 2)
         Pixel (u, v), (0, 0) the centre of the top-left pixel.
+    height_m : ndarray, shape (n,), optional
+        Height of each reflector above the radar origin (radar z) measured by hand,
+        NaN where not measured. It sharpens the radar's coarse elevation.
     """
 
     range_m: np.ndarray
     azimuth_rad: np.ndarray
     elevation_rad: np.ndarray
     pixel_uv: np.ndarray
+    height_m: np.ndarray | None = None
 
     def __post_init__(self) -> None:
-        for name in ("range_m", "azimuth_rad", "elevation_rad", "pixel_uv"):
+        n = np.asarray(self.range_m).shape[0]
+        if self.height_m is None:
+            object.__setattr__(self, "height_m", np.full(n, np.nan))
+        for name in ("range_m", "azimuth_rad", "elevation_rad", "pixel_uv", "height_m"):
             object.__setattr__(self, name, np.asarray(getattr(self, name), dtype=float))
-        n = self.range_m.shape[0]
         shapes_ok = (
             self.range_m.shape == (n,) and self.azimuth_rad.shape == (n,)
             and self.elevation_rad.shape == (n,) and self.pixel_uv.shape == (n, 2)
+            and self.height_m.shape == (n,)
         )
         if not shapes_ok:
             raise InputError(None, "reflector pairs", expected="n ranges, angles and (n, 2) pixels",
@@ -99,7 +112,8 @@ class ReflectorPairs:
 
     def subset(self, index: np.ndarray) -> ReflectorPairs:
         return ReflectorPairs(self.range_m[index], self.azimuth_rad[index],
-                              self.elevation_rad[index], self.pixel_uv[index])
+                              self.elevation_rad[index], self.pixel_uv[index],
+                              self.height_m[index])
 
 
 @dataclass(frozen=True)
@@ -108,13 +122,15 @@ class MeasurementNoise:
 
     Defaults: MMWCAS range ~3 cm (a fraction of the 4-12 cm bins after interpolation),
     azimuth 0.15 deg (86-element ULA, 1.4 deg beamwidth, high-SNR reflector), elevation
-    1 deg (6 lambda/2 elevation aperture), corner-reflector pixel 0.5 px.
+    1 deg (6 lambda/2 elevation aperture), corner-reflector pixel 0.5 px, a reflector
+    height measured with a tape 1 cm.
     """
 
     range_m: float = 0.03
     azimuth_rad: float = math.radians(0.15)
     elevation_rad: float = math.radians(1.0)
     pixel_px: float = 0.5
+    height_m: float = 0.01
 
 
 @dataclass(frozen=True)
@@ -134,6 +150,12 @@ class ExtrinsicsCalibration:
         RMS of the whitened residuals of the inliers (about 1 when the noise model holds).
     inliers : ndarray of int
         Indices of the pairs kept.
+    rotation_std_deg : ndarray, shape (3,)
+        1-sigma error of R about the radar's x, y, z axes (pitch, roll, yaw), from the
+        inverse Fisher information of the inlier fit (the Cramer-Rao bound under the
+        noise model).
+    translation_std_m : ndarray, shape (3,)
+        1-sigma error of t along the radar's x, y, z axes.
     """
 
     rotation: np.ndarray
@@ -141,6 +163,8 @@ class ExtrinsicsCalibration:
     rms_px: float
     rms_whitened: float
     inliers: np.ndarray
+    rotation_std_deg: np.ndarray
+    translation_std_m: np.ndarray
 
     @property
     def extrinsics(self) -> Extrinsics:
@@ -228,8 +252,10 @@ def calibrate_extrinsics(
         raise InputError(None, "reflector pairs", expected=f">= {_MIN_PAIRS}", found=n)
     K = np.asarray(K, dtype=float)
     dist = np.asarray(dist, dtype=float).reshape(-1)
-    points_m = radar_points_m(pairs.range_m, pairs.azimuth_rad, pairs.elevation_rad)
-    covariance = _radar_covariance(pairs, noise)
+    elevation_rad, elevation_sigma_rad = _fused_elevation(pairs, noise)
+    points_m = radar_points_m(pairs.range_m, pairs.azimuth_rad, elevation_rad)
+    covariance = _radar_covariance(pairs.range_m, pairs.azimuth_rad, elevation_rad,
+                                   noise, elevation_sigma_rad)
     problem = _Problem(points_m, covariance, pairs.pixel_uv, K, dist, noise.pixel_px)
     best = _ransac(problem, inlier_chi2=inlier_chi2, max_subsets=max_subsets, seed=seed)
     if best is None:
@@ -238,24 +264,77 @@ def calibrate_extrinsics(
     pose, inliers = _refine_on_inliers(problem, *best, inlier_chi2=inlier_chi2)
     errors = problem.pixel_errors(pose)[inliers]
     whitened = problem.whitened(pose, inliers)
-    rotation_c = Rotation.from_rotvec(pose[:3]).as_matrix()
-    rotation = rotation_c.T
-    translation_m = -rotation_c.T @ pose[3:]
+    rotation, translation_m = _radar_from_camera(pose)
+    rotation_std_deg, translation_std_m = _uncertainty(problem, pose, inliers)
     return ExtrinsicsCalibration(
         rotation=rotation,
         translation_m=translation_m,
         rms_px=float(np.sqrt(np.mean(np.sum(errors**2, axis=-1)))),
         rms_whitened=float(np.sqrt(np.mean(whitened**2))),
         inliers=np.flatnonzero(inliers),
+        rotation_std_deg=rotation_std_deg,
+        translation_std_m=translation_std_m,
     )
+
+
+def _radar_from_camera(pose: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(R, t) of p_radar = R p_cam + t from the camera-from-radar pose [rotvec, t_c]."""
+    rotation_c = Rotation.from_rotvec(pose[:3]).as_matrix()
+    return rotation_c.T, -rotation_c.T @ pose[3:]
+
+
+def _uncertainty(problem: _Problem, pose: np.ndarray, inliers: np.ndarray):
+    """1-sigma rotation (deg, radar axes) and translation (m) from (J^T J)^-1."""
+    jacobian = _numeric_jacobian(lambda x: problem.whitened(x, inliers), pose)
+    covariance = np.linalg.pinv(jacobian.T @ jacobian)
+    rotation, translation = _radar_from_camera(pose)
+
+    def radar_side(x):
+        r, t = _radar_from_camera(x)
+        return np.concatenate([Rotation.from_matrix(r @ rotation.T).as_rotvec(), t])
+
+    to_radar = _numeric_jacobian(radar_side, pose)
+    radar_cov = to_radar @ covariance @ to_radar.T
+    std = np.sqrt(np.clip(np.diag(radar_cov), 0, None))
+    return np.degrees(std[:3]), std[3:]
+
+
+def _numeric_jacobian(function, x: np.ndarray, step: float = 1e-6) -> np.ndarray:
+    columns = []
+    for i in range(x.size):
+        delta = np.zeros_like(x)
+        delta[i] = step
+        columns.append((function(x + delta) - function(x - delta)) / (2 * step))
+    return np.stack(columns, axis=-1)
 
 
 # --- the least-squares problem ---------------------------------------------------------------
 
 
-def _radar_covariance(pairs: ReflectorPairs, noise: MeasurementNoise) -> np.ndarray:
+def _fused_elevation(pairs: ReflectorPairs, noise: MeasurementNoise):
+    """Radar elevation, fused with a hand-measured height where one is given.
+
+    A height h at range r is an elevation asin(h / r) with sigma ~ sigma_h / (r cos el);
+    the two estimates are combined by inverse-variance weighting.
+    """
+    elevation = pairs.elevation_rad.copy()
+    sigma = np.full(elevation.shape, noise.elevation_rad)
+    known = np.isfinite(pairs.height_m)
+    if np.any(known):
+        ratio = np.clip(pairs.height_m[known] / pairs.range_m[known], -1.0, 1.0)
+        from_height = np.arcsin(ratio)
+        sigma_height = noise.height_m / (pairs.range_m[known] * np.cos(from_height))
+        w_radar, w_height = 1 / noise.elevation_rad**2, 1 / sigma_height**2
+        elevation[known] = (w_radar * elevation[known] + w_height * from_height) / (
+            w_radar + w_height
+        )
+        sigma[known] = 1 / np.sqrt(w_radar + w_height)
+    return elevation, sigma
+
+
+def _radar_covariance(range_m, azimuth_rad, elevation_rad, noise, elevation_sigma_rad):
     """(n, 3, 3) Cartesian covariance of each radar point, first-order from its spherical one."""
-    r, az, el = pairs.range_m, pairs.azimuth_rad, pairs.elevation_rad
+    r, az, el = range_m, azimuth_rad, elevation_rad
     ce, se, ca, sa = np.cos(el), np.sin(el), np.cos(az), np.sin(az)
     jacobian = np.stack(
         [
@@ -265,8 +344,11 @@ def _radar_covariance(pairs: ReflectorPairs, noise: MeasurementNoise) -> np.ndar
         ],
         axis=-1,
     )  # (n, 3 xyz, 3 params)
-    variance = np.array([noise.range_m, noise.azimuth_rad, noise.elevation_rad]) ** 2
-    return jacobian @ (variance[:, None] * np.swapaxes(jacobian, -1, -2))
+    variance = np.stack(
+        [np.full(r.shape, noise.range_m**2), np.full(r.shape, noise.azimuth_rad**2),
+         np.asarray(elevation_sigma_rad) ** 2], axis=-1,
+    )
+    return jacobian @ (variance[:, :, None] * np.swapaxes(jacobian, -1, -2))
 
 
 class _Problem:
@@ -345,23 +427,32 @@ def _subsets(n: int, max_subsets: int, seed: int):
 
 
 def _ransac(problem: _Problem, *, inlier_chi2: float, max_subsets: int, seed: int):
-    """Best (pose, inlier mask) over subsets: most inliers, then lowest truncated cost."""
+    """Best (pose, inlier mask): most inliers, then lowest truncated cost.
+
+    Each subset's SQPnP pose is scored as it is (no refinement: that keeps hundreds of
+    subsets cheap); the few best-scoring ones are then refined on their inliers and
+    re-scored, which absorbs the PnP pose's error from the radar's coarse elevation.
+    """
     n = problem.points_m.shape[0]
-    best, best_score = None, (-1, -np.inf)
+    scored = []
     for subset in _subsets(n, max_subsets, seed):
         start = _pnp_start(problem, subset)
         if start is None:
             continue
-        mask = np.zeros(n, dtype=bool)
-        mask[subset] = True
-        pose = problem.fit(start, mask, robust=False)
-        d2 = problem.mahalanobis2(pose)
+        d2 = problem.mahalanobis2(start)
         inliers = d2 < inlier_chi2
-        if inliers.sum() < _MIN_PAIRS:
-            continue
-        score = (int(inliers.sum()), -float(np.minimum(d2, inlier_chi2).sum()))
-        if score > best_score:
-            best, best_score = (pose, inliers), score
+        if inliers.sum() >= _MIN_PAIRS:
+            scored.append(((int(inliers.sum()), -float(np.minimum(d2, inlier_chi2).sum())),
+                           start, inliers))
+    scored.sort(key=lambda item: item[0], reverse=True)
+    best, best_score = None, (-1, -np.inf)
+    for _, start, inliers in scored[:_REFINED_CANDIDATES]:
+        pose = problem.fit(start, inliers, robust=True)
+        d2 = problem.mahalanobis2(pose)
+        refined = d2 < inlier_chi2
+        score = (int(refined.sum()), -float(np.minimum(d2, inlier_chi2).sum()))
+        if refined.sum() >= _MIN_PAIRS and score > best_score:
+            best, best_score = (pose, refined), score
     return best
 
 
@@ -397,7 +488,8 @@ def read_pairs_json(path: str | PathLike) -> ReflectorPairs:
     items = doc.get("pairs") if isinstance(doc, dict) else None
     if not isinstance(items, list):
         raise InputError(path, "pairs", expected="a list", found=type(items).__name__)
-    columns = {"range_m": [], "azimuth_deg": [], "elevation_deg": [], "pixel_uv": []}
+    columns = {"range_m": [], "azimuth_deg": [], "elevation_deg": [], "pixel_uv": [],
+               "height_m": []}
     for index, item in enumerate(items):
         if not isinstance(item, dict):
             raise InputError(path, f"pairs[{index}]", expected="object", found=item)
@@ -410,6 +502,11 @@ def read_pairs_json(path: str | PathLike) -> ReflectorPairs:
         if not (isinstance(uv, list) and len(uv) == 2 and all(_finite_number(x) for x in uv)):
             raise InputError(path, f"pairs[{index}].pixel_uv", expected="[u, v]", found=uv)
         columns["pixel_uv"].append([float(x) for x in uv])
+        height = item.get("height_m")
+        if height is not None and not _finite_number(height):
+            raise InputError(path, f"pairs[{index}].height_m", expected="number or absent",
+                             found=height)
+        columns["height_m"].append(math.nan if height is None else float(height))
         if columns["range_m"][-1] <= 0:
             raise InputError(path, f"pairs[{index}].range_m", expected="> 0",
                              found=columns["range_m"][-1])
@@ -420,17 +517,25 @@ def read_pairs_json(path: str | PathLike) -> ReflectorPairs:
         azimuth_rad=np.radians(columns["azimuth_deg"]),
         elevation_rad=np.radians(columns["elevation_deg"]),
         pixel_uv=np.array(columns["pixel_uv"]),
+        height_m=np.array(columns["height_m"]),
     )
 
 
 def write_extrinsics_json(path: str | PathLike, calibration: ExtrinsicsCalibration) -> Path:
-    """Write ``{"R", "t_m", "rms_px", "inliers"}`` (plus ``rms_whitened``) atomically."""
+    """Write ``{"R", "t_m", "rms_px", "inliers"}`` atomically.
+
+    ``inliers`` lists the 0-based indices of the pairs kept. Extra keys:
+    ``rms_whitened``, ``rotation_std_deg`` (pitch, roll, yaw about the radar's x, y, z)
+    and ``t_std_m`` (1-sigma, from the fit's Fisher information).
+    """
     doc = {
         "R": np.asarray(calibration.rotation, dtype=float).tolist(),
         "t_m": np.asarray(calibration.translation_m, dtype=float).tolist(),
         "rms_px": float(calibration.rms_px),
         "inliers": [int(i) for i in calibration.inliers],
         "rms_whitened": float(calibration.rms_whitened),
+        "rotation_std_deg": np.asarray(calibration.rotation_std_deg, dtype=float).tolist(),
+        "t_std_m": np.asarray(calibration.translation_std_m, dtype=float).tolist(),
     }
     return atomic_write_json(path, doc)
 

@@ -38,10 +38,17 @@ def command(capture: Path, frame_index: int | None, as_json: bool, plot_path: Pa
     Output: a table (range m, azimuth and elevation in degrees positive right/up,
     radial velocity m/s positive moving away, SNR dB), or JSON with --json.
     """
+    from ..errors import InputError
     from ..io.capture import load_capture
     from ..radar.detect import detect_targets
 
     loaded = load_capture(capture)
+    try:
+        loaded.array.azimuth_ula()
+    except ValueError as exc:
+        raise InputError(loaded.root, "radar antenna array",
+                         expected="a gap-free azimuth ULA (needed for azimuth)",
+                         found=str(exc)) from None
     index = loaded.frame_index if frame_index is None else frame_index
     cube = loaded.frames.frame(index)
     if loaded.calibration is not None:
@@ -87,7 +94,9 @@ def _write_plot(path: Path, cube: np.ndarray, loaded, rows: list[dict], *,
     power_db = 10.0 * np.log10(np.maximum(power, np.finfo(np.float32).tiny))
     figure, axes = plt.subplots(figsize=(8, 6), constrained_layout=True)
     mesh = axes.pcolormesh(np.rad2deg(azimuth_rad), range_m, power_db, shading="nearest",
-                           vmin=float(power_db.max()) - 60.0, vmax=float(power_db.max()),
+                           vmin=max(float(power_db.max()) - 60.0,
+                                    float(np.percentile(power_db, 5))),
+                           vmax=float(power_db.max()),
                            cmap="viridis")
     figure.colorbar(mesh, ax=axes, label="beamformed power (dB)")
     if rows:

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import sys
 from pathlib import Path
 
 import click
@@ -32,7 +33,7 @@ def command(scenario: str, out_dir: Path, seed: int, count: int) -> None:
     out_dir.mkdir(parents=True, exist_ok=True)
     indices = range(count)
     progress = tqdm(indices, desc=f"simulate {scenario}", unit="scene",
-                    disable=count <= 1, file=click.get_text_stream("stderr"))
+                    disable=count <= 1, file=sys.stderr)
     for index in progress:
         path = simulate_capture(scenario, out_dir / f"{scenario}_{seed}_{index}", seed=seed,
                                 index=index)

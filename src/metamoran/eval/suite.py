@@ -34,7 +34,7 @@ from ..sim.scenarios import (
 )
 
 __all__ = ["SuitePart", "PAPER_SUITE", "SUITES", "paper_suite", "capture_suite",
-           "stratified_subset", "strata_of"]
+           "stratified_subset", "strata_of", "interleave_strata"]
 
 _LABELS = ("car", "person", "stop sign")
 
@@ -141,6 +141,16 @@ def strata_of(specs: Sequence[dict]) -> dict[str, list[int]]:
     for i, spec in enumerate(specs):
         groups[spec.get("stratum", "all")].append(i)
     return dict(groups)
+
+
+def interleave_strata(specs: Sequence[dict]) -> list[dict]:
+    """The same specs reordered round-robin over strata (first of each stratum, then the
+    second of each, ...): a run cut short still holds every stratum."""
+    groups = list(strata_of(specs).values())
+    order = []
+    for rank in range(max((len(g) for g in groups), default=0)):
+        order += [g[rank] for g in groups if rank < len(g)]
+    return [specs[i] for i in order]
 
 
 def stratified_subset(specs: Sequence[dict], n_scenes: int) -> list[dict]:

@@ -194,7 +194,7 @@ def cancel_peaks(
             result.stop_reason = "below threshold"
             result.n_cycles = cycle
             break
-        spectrum = range_spectrum(residual, config, pad=16)
+        spectrum = range_spectrum(residual, config, pad=32)
         for r_idx, u_idx in peaks:
             range_m, sin_az = _refine_peak(
                 residual, spectrum, config, channels,
@@ -249,14 +249,15 @@ def _refine_peak(
     sin_azimuth: float,
     range_step_m: float,
     sin_step: float,
-    coarse_rounds: int = 4,
-    exact_rounds: int = 3,
+    coarse_rounds: int = 6,
+    exact_rounds: int = 0,
 ) -> tuple[float, float]:
     """Maximise |<m(r, u), h>| by successive 3 x 3 parabolic steps.
 
-    The first rounds read the padded range spectrum (cheap back-projection, see
-    :mod:`metamoran.fusion.matched_filter`); the last rounds synthesise the exact
-    templates so that the final position is free of interpolation error.
+    The coarse rounds read the 32x padded range spectrum (cheap back-projection, see
+    :mod:`metamoran.fusion.matched_filter`; linear interpolation at 1/32 bin errs by
+    ~0.1 % in magnitude, symmetric about the peak); optional exact rounds synthesise
+    the full templates (74k exponentials each, so off by default).
     """
     r, u = float(range_m), float(sin_azimuth)
     dr, du = float(range_step_m), float(sin_step)

@@ -82,6 +82,7 @@ def extract_contour(
     label: str | None = None,
     band_rows: int = 5,
     max_points: int = 500,
+    azimuth_step_rad: float | None = np.radians(0.35),
     reference_percentile: float = 10.0,
     outlier_sigmas: float = 3.0,
     fallback_depth_m: float = 20.0,
@@ -103,6 +104,11 @@ def extract_contour(
         zero-elevation row that grazes the mask boundary).
     max_points : int, optional
         Columns are thinned evenly to at most this many points.
+    azimuth_step_rad : float or None, optional
+        After the reference depth is taken from every column, the contour keeps one
+        point (the median-range one) per azimuth cell of this width: a quarter of the
+        86-element array's 1.4 degree beam, so the template loses nothing the radar
+        could resolve. ``None`` keeps every column.
     reference_percentile : float, optional
         Percentile of inlier ranges used as the reference ("closest depth"). The raw
         minimum of a noisy contour is biased toward the radar by the noise's lower
@@ -127,8 +133,8 @@ def extract_contour(
     if not by_column:
         raise ValueError("empty mask has no contour")
     columns = np.array(sorted(by_column))
-    if columns.size > max_points:
-        columns = columns[np.round(np.linspace(0, columns.size - 1, max_points)).astype(int)]
+    if columns.size > 4 * max_points:
+        columns = columns[np.round(np.linspace(0, columns.size - 1, 4 * max_points)).astype(int)]
     cols_out, rows_out, depths = [], [], []
     for col in columns:
         rows, _ = by_column[int(col)]
@@ -151,7 +157,26 @@ def extract_contour(
     inlier = _range_inliers(ranges, sigmas=outlier_sigmas, floor_m=0.25 * extent_m)
     reference = float(np.percentile(ranges[inlier], reference_percentile))
     offsets = np.clip(ranges - reference, -extent_m, extent_m)
-    return Contour(points, cols_arr, rows_arr, inlier, reference, offsets)
+    keep = _thin(points, ranges, azimuth_step_rad, max_points)
+    return Contour(points[keep], cols_arr[keep], rows_arr[keep], inlier[keep], reference,
+                   offsets[keep])
+
+
+def _thin(points_m: np.ndarray, ranges_m: np.ndarray, step_rad: float | None,
+          max_points: int) -> np.ndarray:
+    """Indices of one median-range point per azimuth cell, at most ``max_points``."""
+    index = np.arange(len(points_m))
+    if step_rad:
+        cells = np.floor(np.arctan2(points_m[:, 0], points_m[:, 1]) / step_rad).astype(int)
+        chosen = []
+        for cell in np.unique(cells):
+            members = index[cells == cell]
+            order = np.argsort(ranges_m[members])
+            chosen.append(members[order[len(order) // 2]])
+        index = np.sort(np.array(chosen))
+    if index.size > max_points:
+        index = index[np.round(np.linspace(0, index.size - 1, max_points)).astype(int)]
+    return index
 
 
 def _range_inliers(ranges_m: np.ndarray, *, sigmas: float, floor_m: float) -> np.ndarray:

@@ -85,7 +85,7 @@ def assess_occlusion(
 
 
 def candidate_peaks(
-    depths_m: np.ndarray, power: np.ndarray, *, relative_level: float = 0.5,
+    depths_m: np.ndarray, power: np.ndarray, *, relative_level: float = 0.1,
     min_separation_m: float = 0.5,
 ) -> np.ndarray:
     """Depths of local maxima of P(d) within ``relative_level`` of its maximum."""

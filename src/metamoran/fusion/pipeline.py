@@ -35,7 +35,7 @@ from .geometry import AngularSpan, angular_span
 from .heatmap import Heatmap, range_azimuth_heatmap
 from .imaging import depth_image, reject_outliers, shifted_mono_points, sparse_radar_points
 from .matched_filter import MatchedFilterResult, depth_grid, matched_filter
-from .occlusion import OcclusionAssessment, assess_occlusion, choose_peak
+from .occlusion import assess_occlusion, choose_peak
 from .result import ObjectResult, PipelineResult
 from .template import ChannelSet, elevation_zero_channels, static_channel_data
 from .weak import WeakBounds, load_bounds
@@ -138,6 +138,7 @@ def run_pipeline(
         return _radar_only(capture, cube, timer, start)
     with timer.stage("vision_geometry"):
         targets = _targets(capture, options)
+        spans = _instance_spans(capture)
     spacing = capture.array.element_spacing_m
     with timer.stage("heatmap"):
         raw_plain = range_azimuth_heatmap(
@@ -158,7 +159,7 @@ def run_pipeline(
     objects = []
     for target in targets:
         with timer.stage("objects"):
-            objects.append(_range_object(capture, target, targets, clean.residual, channels,
+            objects.append(_range_object(capture, target, spans, clean.residual, channels,
                                          raw_plain, bounds, options))
     with timer.stage("moving"):
         moving = _moving(capture, cube, objects)
@@ -212,6 +213,45 @@ def _targets(capture: Capture, options: PipelineOptions) -> list[_Target]:
     return targets
 
 
+def _instance_spans(capture: Capture) -> dict[int, AngularSpan]:
+    return {
+        inst.id: angular_span(inst.mask, capture.mono_depth_m, capture.camera,
+                              capture.extrinsics)
+        for inst in capture.segmentation.instances if np.any(inst.mask)
+    }
+
+
+def _known_reflectors_in_span(
+    capture: Capture, target: _Target, spans: dict[int, AngularSpan], *, gap_m: float = 0.5,
+    guard_rad: float = np.radians(2.0),
+) -> list[Instance]:
+    """Known-class instances overlapping the target's span (plus the CLEAN guard band),
+    clearly in front or behind.
+
+    They are strong reflectors the camera has located (Sec. 4.2) whose main lobe the
+    guard band protected from :func:`cancel_clutter`, or known occluders (Sec. 6.1);
+    one at about the target's own monocular depth is left alone (it could be the
+    target's own return).
+    """
+    from .occlusion import KNOWN_OCCLUDER_LABELS, _median_depth
+
+    mono = capture.mono_depth_m
+    own_depth = _median_depth(target.instance.mask, mono)
+    found = []
+    for inst in capture.segmentation.instances:
+        span = spans.get(inst.id)
+        if inst.id == target.instance.id or span is None:
+            continue
+        if inst.label not in KNOWN_OCCLUDER_LABELS:
+            continue
+        overlap = (span.azimuth_min_rad < target.span.azimuth_max_rad + guard_rad
+                   and span.azimuth_max_rad > target.span.azimuth_min_rad - guard_rad)
+        depth = _median_depth(inst.mask, mono)
+        if overlap and abs(depth - own_depth) > max(gap_m, 0.05 * own_depth):
+            found.append(inst)
+    return found
+
+
 def _bounds(options: PipelineOptions) -> WeakBounds | None:
     if not options.use_weak_bounds:
         return None
@@ -221,7 +261,7 @@ def _bounds(options: PipelineOptions) -> WeakBounds | None:
 def _range_object(
     capture: Capture,
     target: _Target,
-    targets: list[_Target],
+    spans: dict[int, AngularSpan],
     residual: np.ndarray,
     channels: ChannelSet,
     raw_plain: Heatmap,
@@ -245,8 +285,11 @@ def _range_object(
     bound = bounds.for_label(inst.label) if bounds is not None else None
     if bound is not None:
         samples = _cancel_above_bound(samples, config, channels, spacing, target.span, bound)
-    samples = _cancel_known_occluders(capture, samples, channels, occlusion, target, targets,
-                                      options)
+    known = [(i, spans[i.id]) for i in _known_reflectors_in_span(capture, target, spans)]
+    if known:
+        result.notes.append("cancelled known reflectors in span: "
+                            + ", ".join(f"{i.label} {i.id}" for i, _ in known))
+    samples = _cancel_known_reflectors(capture, samples, channels, known, target, options)
     grid = depth_grid(config, min_depth_m=options.min_depth_m, max_depth_m=options.max_depth_m)
     mf = matched_filter(samples, contour, config, channels, depths_m=grid,
                         coherent=options.coherent)
@@ -290,19 +333,19 @@ def _cancel_above_bound(samples, config, channels, spacing, span, bound) -> np.n
                         threshold=threshold, max_cycles=20).residual
 
 
-def _cancel_known_occluders(
+def _cancel_known_reflectors(
     capture: Capture,
     samples: np.ndarray,
     channels: ChannelSet,
-    occlusion: OcclusionAssessment,
+    known: list[tuple[Instance, AngularSpan]],
     target: _Target,
-    targets: list[_Target],
     options: PipelineOptions,
 ) -> np.ndarray:
-    """Sec. 6.1: range a known occluder with its own contour, cancel it in the span."""
+    """Sec. 4.2 / 6.1: range a known reflector with its own contour and cancel its peaks
+    (within its own span, at its depth); the target's depth is never touched because
+    only reflectors clearly in front of or behind it are passed."""
     config, spacing = capture.config, capture.array.element_spacing_m
-    for occluder_id in occlusion.known_occluders:
-        inst = next(i for i in capture.segmentation.instances if i.id == occluder_id)
+    for inst, inst_span in known:
         contour = extract_contour(inst.mask, capture.mono_depth_m, capture.camera,
                                   capture.extrinsics, label=inst.label,
                                   max_points=options.max_contour_points)
@@ -312,8 +355,8 @@ def _cancel_known_occluders(
                                         coherent=options.coherent).best_depth_m
         extent = CLASS_EXTENT_M.get(inst.label, 3.0)
 
-        def region(heatmap: Heatmap) -> np.ndarray:
-            return target.span.contains(heatmap.azimuth_rad)
+        def region(heatmap: Heatmap, span=inst_span.widened(np.radians(0.5))) -> np.ndarray:
+            return span.contains(heatmap.azimuth_rad)
 
         def threshold(heatmap: Heatmap, cells: np.ndarray, d=occluder_depth, e=extent):
             rows = (heatmap.range_m >= d - 0.3) & (heatmap.range_m <= d + e)

@@ -357,9 +357,9 @@ def radar_only_objects_from_cube(
     pfa: float = 1e-6,
     guard_cells: tuple[int, int] | None = None,
     training_cells: tuple[int, int] | None = None,
-    dynamic_range_db: float = 25.0,
+    dynamic_range_db: float = 40.0,
     object_threshold_db: float = 15.0,
-    cluster_eps_m: float = 1.5,
+    cluster_eps_m: float = 2.0,
     min_range_m: float = 0.5,
     max_range_m: float | None = None,
     n_azimuth_fft: int = 512,
@@ -383,18 +383,18 @@ def radar_only_objects_from_cube(
         (the zero-padded azimuth FFT oversamples the 86-element beam); the training
         band is 8 range bins and twice the azimuth guard.
     dynamic_range_db : float
-        Peaks more than this below the strongest peak of their cluster are dropped: the
-        Hann-windowed range and azimuth sidelobes of a strong reflector sit 31 dB down
-        and would otherwise widen its box.
+        Peaks more than this below the strongest peak of their cluster are dropped.
+        Sidelobes of strong peaks are removed before clustering
+        (:func:`_reject_sidelobes`), so this only bounds what a box may include.
     object_threshold_db : float
         Clusters whose strongest peak is more than this below the scene's strongest are
         not reported as objects (in a clutter-free scene they are multipath or
         sidelobe residue).
     cluster_eps_m : float
         DBSCAN neighbourhood radius on (x, y), metres (``min_samples = 1``, so every
-        peak belongs to a cluster). 1.5 m joins the scatterers along one car's body
-        (wheels, panels and corners about a metre apart) and keeps objects more than
-        1.5 m apart separate.
+        peak belongs to a cluster). 2 m joins the few strong scatterers along one
+        car's side (wheels, panels, corners; up to ~2 m apart) and keeps objects more
+        than 2 m apart separate.
     min_range_m, max_range_m : float
         Range window of the peaks (DC leakage below ``min_range_m``).
     n_azimuth_fft : int
@@ -445,6 +445,8 @@ def radar_only_objects_from_cube(
         pfa=pfa, guard_cells=guard_cells, training_cells=training_cells,
         min_range_m=min_range_m, max_range_m=max_range_m,
     )
+    keep = _reject_sidelobes(points, powers, config, array)
+    points, powers = points[keep], powers[keep]
     if clutter_floor:
         keep = _above_clutter_floor(points, powers, margin_sigmas=clutter_margin_sigmas,
                                     min_points=min_clutter_points)
@@ -515,6 +517,51 @@ def _cfar_points(
         [ranges * np.sin(azimuths), ranges * np.cos(azimuths), np.zeros_like(ranges)], axis=1
     )
     return points, np.array([p.power for p in peaks])[keep]
+
+
+HANN_FIRST_SIDELOBE_DB = -31.5
+"""Peak level of a Hann window's first sidelobe (F. J. Harris, "On the use of windows
+for harmonic analysis with the DFT", Proc. IEEE 66(1), 1978, Table I), at 2.5 bins;
+the sidelobes then fall 18 dB per octave."""
+
+
+def _hann_sidelobe_envelope(offset_bins: np.ndarray) -> np.ndarray:
+    """Power bound of Hann sidelobes ``offset_bins`` (natural bins) from a peak, +6 dB.
+
+    1 inside the main lobe (|offset| <= 2), else ``4 * 10^(-3.15) * (2.5 / |offset|)^6``.
+    """
+    offset = np.abs(offset_bins)
+    level = 4.0 * 10.0 ** (HANN_FIRST_SIDELOBE_DB / 10.0) * (2.5 / np.maximum(offset, 2.5)) ** 6
+    return np.where(offset <= 2.0, 1.0, np.minimum(level, 1.0))
+
+
+def _reject_sidelobes(
+    points_m: np.ndarray, powers: np.ndarray, config: RadarConfig, array: AntennaArray
+) -> np.ndarray:
+    """Mask of peaks that no stronger peak's range or azimuth sidelobes explain.
+
+    Offsets are measured in natural bins: range bins (``range_resolution_m``) and
+    ULA beams (``delta sin(az) * n_ula * spacing / lambda``); the bound is the product
+    of :func:`_hann_sidelobe_envelope` along both (separable windows).
+    """
+    ranges = np.linalg.norm(points_m, axis=1)
+    sines = points_m[:, 0] / np.maximum(ranges, 1e-9)
+    n_ula = len(array.azimuth_ula()[0])
+    beam_scale = n_ula * array.element_spacing_m / config.wavelength_m
+    order = np.argsort(-powers)
+    keep = np.zeros(len(powers), dtype=bool)
+    kept: list[int] = []
+    for i in order:
+        if kept:
+            k = np.array(kept)
+            bound = powers[k] * _hann_sidelobe_envelope(
+                (ranges[i] - ranges[k]) / config.range_resolution_m
+            ) * _hann_sidelobe_envelope((sines[i] - sines[k]) * beam_scale)
+            if np.any(powers[i] < bound):
+                continue
+        keep[i] = True
+        kept.append(i)
+    return keep
 
 
 def _above_clutter_floor(

@@ -159,8 +159,9 @@ def synthesize_template(
     alpha = np.ones(len(points_m)) if amplitudes is None else np.asarray(amplitudes)
     n = np.arange(config.n_samples)
     beat = config.slope_hz_per_s * delays / config.sample_rate_hz  # cycles per sample
-    phase = carrier_phase_rad(delays, config)[..., None] + 2 * np.pi * beat[..., None] * n
-    return np.einsum("p,pcn->cn", alpha, np.exp(1j * phase))
+    turns = (carrier_phase_rad(delays, config) / (2 * np.pi))[..., None] + beat[..., None] * n
+    turns -= np.floor(turns)  # exact reduction in float64 before the exponential
+    return np.einsum("p,pcn->cn", alpha, np.exp(2j * np.pi * turns))
 
 
 @dataclass(frozen=True)
@@ -212,4 +213,4 @@ def range_spectrum(samples: np.ndarray, config: RadarConfig, *, pad: int = 16) -
 
     n_fft = int(pad) * samples.shape[-1]
     spectrum = range_fft(samples, window=None, n_fft=n_fft)
-    return RangeSpectrum(np.ascontiguousarray(spectrum.T, dtype=np.complex64), n_fft, config)
+    return RangeSpectrum(np.ascontiguousarray(spectrum.T), n_fft, config)

@@ -87,7 +87,7 @@ def detect_targets(
     angle_window: WindowSpec = None,
     angle_dynamic_range_db: float = 10.0,
     max_elevation_rad: float = np.deg2rad(40.0),
-    workers: int | None = -1,
+    workers: int | None = None,
 ) -> list[Detection]:
     """Detect point reflectors in one frame.
 
@@ -121,7 +121,9 @@ def detect_targets(
     max_elevation_rad : float, optional
         Elevation search interval ``+/-`` this; default 40 deg.
     workers : int, optional
-        Threads for the range/Doppler stage (-1 = all cores, None = 1).
+        Threads for the range/Doppler stage (-1 = all cores); default None = one
+        thread, the fastest on a loaded machine and safe inside process pools (on an
+        idle multi-core machine ``-1`` is faster).
 
     Returns
     -------
@@ -186,11 +188,12 @@ def _range_doppler_power(
     doppler_window: WindowSpec,
     remove_static: bool,
     workers: int | None,
-) -> tuple[np.ndarray, np.ndarray]:
+) -> tuple[list[np.ndarray], np.ndarray]:
     """Windowed range spectrum of the cube and its integrated range-Doppler power.
 
-    Returns ``spectrum`` (loops, tx, rx, range), complex64, with *both* windows already
-    applied (so a Doppler DFT over its loop axis gives the Doppler spectrum), and
+    Returns ``spectrum``, one complex64 (loops, rx, range) block per TX, with *both*
+    windows already applied (so a Doppler DFT over its loop axis gives the Doppler
+    spectrum), and
     ``power`` (doppler, range), float32, ``sum_{tx, rx} |X|^2`` fftshifted along Doppler.
 
     Equivalent to ``range_doppler_map`` (one window multiply, range FFT, Doppler FFT,
@@ -205,19 +208,22 @@ def _range_doppler_power(
         window_weights(doppler_window, n_loops)[:, None]
         * window_weights(range_window, n_samples)[None, :]
     )[:, None, :]  # (L, 1, N)
-    spectrum = np.empty(cube.shape, dtype=np.complex64)
+    # TX-major storage: each TX's (L, R, N) block is contiguous and written in place;
+    # one scratch block per thread for the Doppler FFT (no per-block allocations).
+    storage = np.empty((n_tx, n_loops, n_rx, n_samples), dtype=np.complex64)
 
     def process(tx_indices: range) -> np.ndarray:
         power = np.zeros((n_loops, 2 * n_samples), dtype=np.float32)
+        scratch = np.empty((n_loops, n_rx, n_samples), dtype=np.complex64)
         for tx in tx_indices:
             block = cube[:, tx]  # (L, R, N)
             if remove_static:
                 block = block - block.mean(axis=0, keepdims=True, dtype=np.complex64)
-            block = np.multiply(block, weights, dtype=np.complex64)
-            block = scipy.fft.fft(block, axis=-1, overwrite_x=True)
-            spectrum[:, tx] = block
-            block = scipy.fft.fft(block, axis=0, overwrite_x=True)
-            as_real = block.view(np.float32)  # (L, R, 2N): re, im interleaved
+            np.multiply(block, weights, out=storage[tx])
+            _fft_in_place(storage[tx], axis=-1)
+            np.copyto(scratch, storage[tx])
+            _fft_in_place(scratch, axis=0)
+            as_real = scratch.view(np.float32)  # (L, R, 2N): re, im interleaved
             power += np.einsum("lrk,lrk->lk", as_real, as_real)
         return power
 
@@ -229,7 +235,14 @@ def _range_doppler_power(
             parts = list(pool.map(process, [range(i, n_tx, n_threads) for i in range(n_threads)]))
         summed = np.sum(parts, axis=0)
     power = summed[:, 0::2] + summed[:, 1::2]
-    return spectrum, np.fft.fftshift(power, axes=0)
+    return list(storage), np.fft.fftshift(power, axes=0)
+
+
+def _fft_in_place(block: np.ndarray, *, axis: int) -> None:
+    """FFT of a contiguous complex64 block along ``axis``, result left in ``block``."""
+    result = scipy.fft.fft(block, axis=axis, overwrite_x=True)
+    if not np.shares_memory(result, block):
+        block[...] = result
 
 
 def _thread_count(workers: int | None, n_tasks: int) -> int:
@@ -241,22 +254,22 @@ def _thread_count(workers: int | None, n_tasks: int) -> int:
 
 
 def _doppler_vectors(
-    spectrum: np.ndarray, doppler_bins: np.ndarray, range_bins: np.ndarray
+    spectrum: list[np.ndarray], doppler_bins: np.ndarray, range_bins: np.ndarray
 ) -> np.ndarray:
     """Doppler-FFT values of all channels at a few (unshifted Doppler, range) cells.
 
-    A direct DFT over loops of the (already windowed) range spectrum:
-    ``X[p, tx, rx] = sum_l S[l, tx, rx, k_p] exp(-j 2 pi l d_p / L)``, identical to the
-    Doppler FFT at those cells.
+    A direct DFT over loops of the (already windowed) range spectrum, one (L, R, K)
+    block per TX: ``X[p, tx, rx] = sum_l S_tx[l, rx, k_p] exp(-j 2 pi l d_p / L)``,
+    identical to the Doppler FFT at those cells.
     """
-    n_loops = spectrum.shape[0]
-    gathered = spectrum[..., range_bins]  # (L, T, R, P)
+    n_loops = spectrum[0].shape[0]
+    gathered = np.stack([block[..., range_bins] for block in spectrum], axis=1)  # (L,T,R,P)
     kernel = np.exp(-2j * np.pi * np.outer(doppler_bins, np.arange(n_loops)) / n_loops)
     return np.einsum("ltrp,pl->ptr", gathered, kernel.astype(np.complex64))
 
 
 def _angles_of_peaks(
-    spectrum: np.ndarray,
+    spectrum: list[np.ndarray],
     peaks: list[Peak],
     config: RadarConfig,
     array: AntennaArray,
@@ -270,7 +283,7 @@ def _angles_of_peaks(
     workers: int | None,
 ) -> list[Detection]:
     """Angles (and the final records) of the CFAR peaks, all peaks processed together."""
-    n_doppler, _, _, n_range = spectrum.shape
+    n_doppler, _, n_range = spectrum[0].shape
     shifted = np.array([p.index[0] for p in peaks])
     range_bin = np.array([p.index[1] for p in peaks])
     unshifted = (shifted - n_doppler // 2) % n_doppler

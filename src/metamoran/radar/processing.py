@@ -265,7 +265,9 @@ def doppler_velocities_mps(config: RadarConfig, n_bins: int | None = None) -> np
     return (np.arange(n_bins) - n_bins // 2) * step_mps
 
 
-def tx_slot_delays_s(config: RadarConfig, n_tx: int) -> np.ndarray:
+def tx_slot_delays_s(
+    config: RadarConfig, n_tx: int, *, silent_tx_delay_s: float | None = None
+) -> np.ndarray:
     """Start time of each TX's chirp within a loop, TX-id order.
 
     Parameters
@@ -274,6 +276,9 @@ def tx_slot_delays_s(config: RadarConfig, n_tx: int) -> np.ndarray:
         ``tx_order[k]`` is the TX that sends chirp slot ``k``.
     n_tx : int
         Number of TX in the cube (TX-id order).
+    silent_tx_delay_s : float, optional
+        Delay to give a TX that sends no chirp (its channels hold no data); by default
+        such a TX is an error.
 
     Returns
     -------
@@ -283,13 +288,18 @@ def tx_slot_delays_s(config: RadarConfig, n_tx: int) -> np.ndarray:
     Raises
     ------
     ValueError
-        If a TX of the cube sends no chirp in ``config.tx_order``.
+        If a TX of the cube sends no chirp in ``config.tx_order`` and
+        ``silent_tx_delay_s`` is None.
     """
     slot_of_tx = np.full(n_tx, -1)
     for slot, tx in enumerate(config.tx_order):
         if 0 <= tx < n_tx and slot_of_tx[tx] < 0:
             slot_of_tx[tx] = slot
     missing = np.flatnonzero(slot_of_tx < 0)
+    if missing.size and silent_tx_delay_s is not None:
+        delays_s = slot_of_tx * config.chirp_period_s
+        delays_s[missing] = silent_tx_delay_s
+        return delays_s
     if missing.size:
         raise ValueError(
             f"TX {[int(t) + 1 for t in missing]} of the cube send no chirp in "
@@ -345,7 +355,8 @@ def compensate_tdm_doppler(
     """
     x = _as_complex64(x)
     tx_axis = tx_axis % x.ndim
-    delays_s = tx_slot_delays_s(config, x.shape[tx_axis])
+    # A TX outside tx_order sent nothing (its channels are empty): any phase will do.
+    delays_s = tx_slot_delays_s(config, x.shape[tx_axis], silent_tx_delay_s=0.0)
     velocity = np.asarray(velocity_mps, dtype=float)
     if velocity.ndim > tx_axis:
         raise ValueError(

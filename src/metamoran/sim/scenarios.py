@@ -16,7 +16,10 @@ Scenarios (:data:`SCENARIOS`):
     Sec. 9.3: a parked car at 60-90 m at a cluttered site (30 cm bins).
 ``long-range-moving``
     Sec. 9.3: a moving car, person or stop sign at 60-320 m among static clutter about
-    20 dB stronger than the target (30 cm bins to ~105 m, 60 cm beyond).
+    20 dB stronger than the target (30 cm bins to ~105 m, 60 cm beyond). Drawn
+    distances stop at ~278 m, where ``PRESETS["range-320m"]`` (319.8 m maximum range)
+    leaves the IF filter's pass band (0.9 fs); farther ``distance_m`` overrides are
+    simulated but attenuated by the filter, as on the real radar.
 ``radar-only``
     Sec. 6.2 / 9.5: clutter-free (ground only), 2-20 m, 4.2 cm bins; no camera image.
 ``reflectivity``
@@ -158,6 +161,13 @@ class _SceneBuilder:
             return True
         return not _blocks_line(np.asarray(xy, float), radius_m, self.target_xy, 0.8)
 
+    def lateral_beyond_target(self, x_m: float, *, margin_m: float = 3.0) -> float:
+        """``x_m`` pushed sideways beyond the target when on its side, so a long wall or
+        fence parallel to the line of sight never stands between radar and target."""
+        if self.target_xy is None or np.sign(x_m) != np.sign(self.target_xy[0]):
+            return float(x_m)
+        return float(np.sign(x_m) * max(abs(x_m), abs(self.target_xy[0]) + margin_m))
+
     def clutter(self, builder, xy, radius_m: float, **kwargs) -> None:
         if not self.clear_of_target(xy, radius_m):
             return
@@ -191,7 +201,7 @@ def _parking_lot(b: _SceneBuilder, *, max_range_m: float) -> None:
         for x in (-10.0, 10.0):
             b.clutter(obj_builders.make_lamp_post, (x + rng.normal(0, 0.5), y), 0.5,
                       yaw_rad=0.0 if x < 0 else np.pi)
-    fence_x = rng.choice([-1.0, 1.0]) * rng.uniform(14, 20)
+    fence_x = b.lateral_beyond_target(rng.choice([-1.0, 1.0]) * rng.uniform(14, 20))
     b.add(obj_builders.make_fence(b.take_id(), _ground_point(fence_x, 6.0),
                                   _ground_point(fence_x, 6.0 + 25.0), wavelength_m=b.lam,
                                   rng=rng))
@@ -207,11 +217,11 @@ def _roadside(b: _SceneBuilder, *, max_range_m: float) -> None:
     rng = b.rng
     far = min(max_range_m * 0.9, 90.0)
     side = rng.choice([-1.0, 1.0])
-    wall_x = side * rng.uniform(7, 11)
+    wall_x = b.lateral_beyond_target(side * rng.uniform(7, 11))
     b.add(obj_builders.make_wall(b.take_id(), _ground_point(wall_x, 4.0),
                                  _ground_point(wall_x + side * 3.0, far), wavelength_m=b.lam,
                                  rng=rng))
-    fence_x = -side * rng.uniform(6, 9)
+    fence_x = b.lateral_beyond_target(-side * rng.uniform(6, 9))
     b.add(obj_builders.make_fence(b.take_id(), _ground_point(fence_x, 3.0),
                                   _ground_point(fence_x, min(far, 45.0)), wavelength_m=b.lam,
                                   rng=rng))
@@ -370,7 +380,9 @@ at walking pace (paper Sec. 9.3)."""
 
 def _long_range_moving(rng, *, index, label, distance_m, yaw_rad, meta) -> Scene:
     label = label or _LABELS[index % 3]
-    distance = float(distance_m if distance_m is not None else rng.uniform(60.0, 320.0))
+    usable_m = _USABLE_FRACTION_OF_MAX_RANGE * PRESETS["range-320m"].max_range_m - 3.0
+    distance = float(distance_m if distance_m is not None
+                     else rng.uniform(60.0, min(320.0, usable_m)))
     azimuth = rng.uniform(-np.deg2rad(10), np.deg2rad(10))
     xy = distance * np.array([np.sin(azimuth), np.cos(azimuth)])
     preset = preset_for_range(distance + _target_extent_m(label) + 1.0)

@@ -1,0 +1,121 @@
+"""``metamoran eval``: reproduce the paper's evaluation on Dask and write a report."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import click
+
+
+@click.command("eval")
+@click.option("--suite", default="paper", show_default=True,
+              help="Named suite of simulated scenes (see metamoran.eval.suite.SUITES).")
+@click.option("--out", "out_dir", required=True, type=click.Path(file_okay=False, path_type=Path),
+              help="Output folder: results.json, report.md, figures/, cache/.")
+@click.option("--limit", type=click.IntRange(min=1), default=None,
+              help="Evaluate a stratified subset of N scenes (every stratum represented "
+                   "when N is at least the number of strata).")
+@click.option("--workers", type=click.IntRange(min=1), default=None,
+              help="Worker processes of a local Dask cluster [default: CPU count].")
+@click.option("--scheduler", default=None,
+              help="Address of an existing Dask scheduler (tcp://host:port) instead.")
+@click.option("--captures", "captures_dir", default=None,
+              type=click.Path(exists=True, file_okay=False, path_type=Path),
+              help="Evaluate the real capture bundles under this folder instead.")
+@click.option("--only", "only_scenarios", multiple=True,
+              help="Keep only scenes of this scenario (repeatable).")
+@click.option("--seed", type=int, default=0, show_default=True,
+              help="Seed of every simulated scene.")
+@click.option("--no-figures", is_flag=True, help="Skip the figures (faster).")
+@click.option("--report-only", is_flag=True,
+              help="Re-render results.json / report.md from OUT/outcomes.json (or, after an "
+                   "interrupted run, from the scenes cached in OUT/cache/).")
+@click.option("--quiet", is_flag=True, help="No progress bar.")
+def command(suite: str, out_dir: Path, limit: int | None, workers: int | None,
+            scheduler: str | None, captures_dir: Path | None, only_scenarios: tuple[str, ...],
+            seed: int, no_figures: bool, report_only: bool, quiet: bool) -> None:
+    """Run the paper's evaluation and write OUT/results.json, OUT/report.md, figures.
+
+    One Dask task per scene (simulate the bundle, run the pipeline, score it). Finished
+    scenes are cached in OUT/cache/ under a hash of the scene and the code version, so
+    an interrupted run resumes; failed scenes are listed in results.json.
+    """
+    from ..eval.report import summarize, write_report
+    from ..eval.runner import SceneOutcome, code_version, run_scenes
+    from ..eval.scene import evaluate_scene
+    from ..eval.suite import (
+        capture_suite,
+        interleave_strata,
+        paper_suite,
+        stratified_subset,
+    )
+    from ..io.atomic import atomic_write_json
+
+    outcomes_path = out_dir / "outcomes.json"
+    if report_only:
+        from ..errors import InputError
+
+        if outcomes_path.exists():
+            saved = json.loads(outcomes_path.read_text())
+        else:  # an interrupted run: report what its workers cached
+            saved = _saved_from_cache(out_dir / "cache", limit)
+            if not saved["outcomes"]:
+                raise InputError(outcomes_path, "outcomes", expected="a previous run",
+                                 found="missing (and no cached scenes)")
+        outcomes = [SceneOutcome(o["spec"], o["ok"], o["result"], o["error"], o["cached"])
+                    for o in saved["outcomes"]]
+        doc = summarize(outcomes, suite=saved["suite"], limit=saved["limit"],
+                        version=saved["version"])
+    else:
+        if captures_dir is not None:
+            specs = capture_suite(captures_dir)
+            suite = f"captures:{captures_dir}"
+        else:
+            try:
+                specs = paper_suite(seed=seed, suite=suite)
+            except ValueError as exc:
+                raise click.BadParameter(str(exc), param_hint="--suite") from None
+        if only_scenarios:
+            specs = [s for s in specs if s.get("scenario") in only_scenarios]
+            if not specs:
+                raise click.BadParameter(f"no scene of {', '.join(only_scenarios)}",
+                                         param_hint="--only")
+        if limit is not None:
+            specs = stratified_subset(specs, limit)
+        specs = interleave_strata(specs)  # an interrupted run still covers every stratum
+        version = code_version()
+        click.echo(f"metamoran eval: {len(specs)} scenes, code version {version}", err=True)
+        outcomes = run_scenes(specs, evaluate_scene, out_dir / "cache", workers=workers,
+                              scheduler=scheduler, progress=not quiet, version=version)
+        atomic_write_json(outcomes_path, {
+            "suite": suite, "limit": limit, "version": version,
+            "outcomes": [{"spec": o.spec, "ok": o.ok, "result": o.result, "error": o.error,
+                          "cached": o.cached} for o in outcomes]})
+        doc = summarize(outcomes, suite=suite, limit=limit, version=version)
+    paths = write_report(doc, out_dir, figures=not no_figures)
+    dm = doc["depth_error_m"]["metamoran"]
+    im = doc["imaging_error_m"]["metamoran"]
+    click.echo(f"{doc['n_ok']} of {doc['n_scenes']} scenes scored, {doc['n_failed']} failed; "
+               f"Metamoran depth error median {_fmt(dm['median'])} m mean {_fmt(dm['mean'])} m "
+               f"(n={dm['n']}), imaging error median {_fmt(im['median'])} m "
+               f"(n={im['n']})")
+    click.echo(f"wrote {paths['results']} and {paths['report']}")
+
+
+def _saved_from_cache(cache_dir: Path, limit: int | None) -> dict:
+    """Every successful scene record the workers cached (any code version)."""
+    outcomes = []
+    for path in sorted(cache_dir.glob("*.json")):
+        try:
+            record = json.loads(path.read_text())
+        except (OSError, ValueError):
+            continue
+        if isinstance(record, dict) and record.get("ok"):
+            outcomes.append(dict(record, cached=True))
+    return {"suite": "paper (interrupted run, cached scenes)", "limit": limit,
+            "version": None, "outcomes": outcomes}
+
+
+def _fmt(value) -> str:
+    return "n/a" if value is None else f"{value:.3f}"

@@ -1,0 +1,60 @@
+import json
+
+import pytest
+
+from metamoran.cli.main import main
+from metamoran.eval import runner
+
+TINY = ["eval", "--suite", "paper", "--limit", "3", "--only", "depth-los",
+        "--only", "reflectivity", "--only", "orientation", "--workers", "2", "--quiet"]
+
+
+@pytest.fixture
+def fixed_version(monkeypatch):
+    # colleagues edit the package while tests run: pin the cache's code version
+    monkeypatch.setattr(runner, "code_version", lambda: "test-cli-eval")
+
+
+def test_eval_tiny_suite_end_to_end_on_local_cluster_then_resumes(tmp_path, fixed_version,
+                                                                   capsys):
+    out = tmp_path / "eval"
+    assert main([*TINY, "--out", str(out)]) == 0
+    doc = json.loads((out / "results.json").read_text())
+    for key in ("depth_error_m", "imaging_error_m"):
+        assert set(doc[key]) == {"metamoran", "naive_fusion", "monocular"}
+        for summary in doc[key].values():
+            assert {"median", "mean", "n"} <= set(summary)
+    assert doc["n_scenes"] == 3 and doc["n_ok"] + doc["n_failed"] == 3
+    assert doc["failed"] == [], doc["failed"]
+    # the depth-los scene: a car scored by all three methods against its truth
+    assert doc["detection"]["n_objects"] == 1
+    assert doc["depth_error_m"]["naive_fusion"]["n"] == 1
+    assert doc["depth_error_m"]["monocular"]["n"] == 1
+    assert doc["reflectivity"]["by_label"]["car"]["by_distance_m"]["10"]["median_peak"] > 0
+    assert doc["orientation"]["by_label"]["stop sign"]["peak"][0] > 0
+    report = (out / "report.md").read_text()
+    assert "| depth error, Metamoran, median (m) |" in report and "0.28" in report
+    assert (out / "figures" / "depth_cdf.png").exists()
+    assert "3 of 3 scenes scored" in capsys.readouterr().out
+
+    # resume: every scene comes from the cache, no cluster is needed
+    (out / "results.json").unlink()
+    assert main([*TINY, "--out", str(out)]) == 0
+    saved = json.loads((out / "outcomes.json").read_text())
+    assert [o["cached"] for o in saved["outcomes"]] == [True, True, True]
+    assert json.loads((out / "results.json").read_text())["n_ok"] == 3
+
+    # re-render from the saved outcomes
+    assert main(["eval", "--out", str(out), "--report-only", "--no-figures"]) == 0
+
+
+def test_eval_report_only_without_a_run_is_a_one_line_error(tmp_path, capsys):
+    assert main(["eval", "--out", str(tmp_path / "none"), "--report-only"]) == 2
+    err = capsys.readouterr().err.strip()
+    assert err.startswith("metamoran: error:") and "outcomes" in err and "\n" not in err
+
+
+def test_eval_rejects_unknown_suite_and_empty_captures(tmp_path, capsys):
+    assert main(["eval", "--suite", "nope", "--out", str(tmp_path / "o")]) != 0
+    assert main(["eval", "--captures", str(tmp_path), "--out", str(tmp_path / "o")]) == 2
+    assert "capture.json" in capsys.readouterr().err

@@ -1,0 +1,262 @@
+"""The simulator against the paper's radar measurements (REFERENCE.md §2, Sec. 8-9).
+
+Each test simulates the scenario's scenes and measures them the way the paper did, with
+plain processing written out here (Hann-windowed range FFT, FFT beamforming over the
+86-element azimuth ULA of ``mmwcas_array()``, Doppler FFT for moving targets). Targets
+(paper): from 10 to 50 m the beamformed peak falls 16.7x (car), 63x (person), 4.4x
+(sign); at 4 m orientation changes the peak up to 21x (car) and 1.68x (sign); static
+cars are found to ~90 m in clutter, persons and signs fade by ~60 m; moving car, sign,
+person reach the noise floor near 305, 298, 229 m after Doppler processing. Bounds are
+a factor of 2 on ratios and +-25 % on ranges; where the physics of the simulator does
+not reach the paper's figure the test is an ``xfail(strict=True)`` that states the
+measured number (so it turns into a failure if the behaviour changes).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from metamoran.constants import SPEED_OF_LIGHT_M_PER_S
+from metamoran.radar.array import mmwcas_array
+from metamoran.sim.bundle import object_truth
+from metamoran.sim.link_budget import noise_std_counts
+from metamoran.sim.radar_signal import simulate_scene
+from metamoran.sim.scenarios import (
+    ORIENTATION_CAR_YAWS_DEG,
+    ORIENTATION_SIGN_YAWS_DEG,
+    make_scene,
+    scene_config,
+)
+
+pytestmark = pytest.mark.slow
+
+ARRAY = mmwcas_array()
+ULA_TX, ULA_RX = ARRAY.azimuth_ula()
+N_ANGLE_BINS = 256
+
+
+def _range_of_bins(config, n_fft):
+    return (np.arange(n_fft) * config.sample_rate_hz / n_fft / config.slope_hz_per_s
+            * SPEED_OF_LIGHT_M_PER_S / 2)
+
+
+def _static_image(scene, *, noise=False, seed=0):
+    """|range x azimuth| image of frame 0 (loops averaged), and the bin ranges."""
+    config = scene_config(scene)
+    cube = simulate_scene(scene, config=config, n_frames=1, seed=seed, noise=noise,
+                          quantize=noise)[0]
+    chirp = cube.mean(axis=0)[ULA_TX, ULA_RX]  # (86, N)
+    spectrum = np.fft.fft(chirp * np.hanning(config.n_samples), axis=-1)
+    image = np.abs(np.fft.fftshift(np.fft.fft(spectrum, n=N_ANGLE_BINS, axis=0), axes=0))
+    azimuth_deg = np.degrees(np.arcsin(np.fft.fftshift(np.fft.fftfreq(N_ANGLE_BINS)) * 2))
+    return image, _range_of_bins(config, config.n_samples), azimuth_deg
+
+
+def _object_peak(scene, *, window_m=3.0):
+    """Largest beamformed magnitude within +-window_m of the target's distance."""
+    target = next(o for o in scene.objects if o.of_interest)
+    truth = object_truth(scene, target)
+    image, ranges, _ = _static_image(scene)
+    near = np.abs(ranges - truth.depth_m - 0.5) < window_m
+    return float(image[:, near].max())
+
+
+# --- reflectivity (paper Sec. 8.1) ---------------------------------------------------
+
+
+def _falloff(label, yaws):
+    ratios = []
+    for k, yaw in enumerate(yaws):
+        near = make_scene("reflectivity", seed=k, label=label, distance_m=10.0, yaw_rad=yaw)
+        far = make_scene("reflectivity", seed=k, label=label, distance_m=50.0, yaw_rad=yaw)
+        ratios.append(_object_peak(near) / _object_peak(far))
+    return float(np.median(ratios)), ratios
+
+
+def _random_yaws(label, n=3, seed=7):
+    rng = np.random.default_rng(seed)
+    if label == "stop sign":
+        return rng.uniform(-np.pi / 3, np.pi / 3, n)
+    return rng.uniform(0, 2 * np.pi, n)
+
+
+def test_car_peak_falls_like_the_paper_from_10_to_50_m():
+    median, ratios = _falloff("car", _random_yaws("car"))
+    print(f"car 10->50 m peak ratio: median {median:.1f} of {np.round(ratios, 1)} (paper 16.7)")
+    assert 16.7 / 2 <= median <= 16.7 * 2
+
+
+@pytest.mark.xfail(strict=True, reason="person falls ~10x (paper 63x): a -4 dBsm body of "
+                   "specular segments cannot fall faster than a point's 25x; see notes")
+def test_person_peak_falls_like_the_paper_from_10_to_50_m():
+    median, ratios = _falloff("person", _random_yaws("person"))
+    print(f"person 10->50 m ratio: median {median:.1f} of {np.round(ratios, 1)} (paper 63)")
+    assert 63 / 2 <= median <= 63 * 2
+
+
+@pytest.mark.xfail(strict=True, reason="sign off face-on falls ~11x (paper 4.4x); only an "
+                   "exactly face-on sign falls ~5x (near-field mirror); see notes")
+def test_sign_peak_falls_like_the_paper_from_10_to_50_m():
+    median, ratios = _falloff("stop sign", _random_yaws("stop sign"))
+    print(f"sign 10->50 m ratio: median {median:.1f} of {np.round(ratios, 1)} (paper 4.4)")
+    assert 4.4 / 2 <= median <= 4.4 * 2
+
+
+def test_face_on_sign_falls_about_1_over_r_as_a_near_field_mirror():
+    """Exactly face-on in azimuth the sign face is a mirror within its near field, so its
+    peak falls ~5x (1/R) from 10 to 50 m, not 25x: the paper's 4.4x."""
+    median, _ = _falloff("stop sign", [0.0])
+    assert 4.4 / 2 <= median <= 4.4 * 2
+
+
+# --- orientation (paper Sec. 8.2) -----------------------------------------------------
+
+
+def _orientation_ratio(label, yaws_deg):
+    peaks = [_object_peak(make_scene("orientation", seed=0, label=label,
+                                     yaw_rad=np.deg2rad(y))) for y in yaws_deg]
+    return max(peaks) / min(peaks), peaks
+
+
+def test_sign_orientation_changes_peak_little():
+    ratio, _ = _orientation_ratio("stop sign", ORIENTATION_SIGN_YAWS_DEG)
+    print(f"sign orientation ratio at 4 m: {ratio:.2f} (paper 1.68)")
+    assert 1.68 / 2 <= ratio <= 1.68 * 2
+
+
+@pytest.mark.xfail(strict=True, reason="car orientation ratio at 4 m ~3.5x (paper 21x): "
+                   "wheel housings and corners keep quarter views bright; see notes")
+def test_car_orientation_changes_peak_up_to_21x():
+    ratio, peaks = _orientation_ratio("car", ORIENTATION_CAR_YAWS_DEG)
+    print(f"car orientation ratio at 4 m: {ratio:.2f} (paper 21)")
+    assert 21 / 2 <= ratio <= 21 * 2
+
+
+def test_car_side_is_its_strongest_orientation():
+    _, peaks = _orientation_ratio("car", ORIENTATION_CAR_YAWS_DEG)
+    strongest = ORIENTATION_CAR_YAWS_DEG[int(np.argmax(peaks))]
+    assert strongest % 180 == 90  # broadside, as the paper found
+
+
+# --- moving targets after Doppler processing (paper Sec. 9.3) ---------------------------
+
+DETECTION_WINDOW_CELLS = 62 * 9 * 11
+"""Cells a detector searches for a moving target whose direction the camera gives:
+all Doppler bins but the static ones (64 - 2), +-4 azimuth bins (+-1.4 deg at 256 bins
+over 86 elements) and +-5 range bins. Its noise-only maximum is what the paper's
+"noise floor" of the received signal strength plot is."""
+
+
+def _processed_noise_power(config):
+    """Mean noise power per cell after Hann range/Doppler/azimuth windows and FFTs."""
+    sigma2 = noise_std_counts(config.sample_rate_hz, config.rx_gain_db) ** 2
+    energy = [np.sum(np.hanning(n) ** 2) for n in (config.n_samples, config.n_loops,
+                                                     len(ULA_TX))]
+    return sigma2 * np.prod(energy)
+
+
+def _moving_peak_power(scene):
+    """Largest noise-free cell power of the target in range-Doppler-azimuth, with the
+    TDM phase of each TX slot compensated for the target's true radial velocity."""
+    config = scene_config(scene)
+    target = next(o for o in scene.objects if o.of_interest)
+    truth = object_truth(scene, target)
+    only_target = type(scene)(objects=(target,), ground_z_m=scene.ground_z_m, meta=scene.meta)
+    cube = simulate_scene(only_target, config=config, n_frames=1, noise=False,
+                          quantize=False)[0]
+    ranges = _range_of_bins(config, config.n_samples)
+    near = np.flatnonzero(np.abs(ranges - truth.depth_m - 0.3) < 4.0)
+    x = cube[..., near[0]:near[-1] + 1]
+    spectrum = np.fft.fft(cube * np.hanning(config.n_samples), axis=-1)[..., near]
+    del x
+    doppler = np.fft.fft(spectrum * np.hanning(config.n_loops)[:, None, None, None], axis=0)
+    slots = np.empty(len(config.tx_order), int)
+    slots[list(config.tx_order)] = np.arange(len(config.tx_order))
+    doppler_hz = 2 * truth.velocity_mps / config.wavelength_m
+    doppler *= np.exp(-2j * np.pi * doppler_hz * slots * config.chirp_period_s)[None, :, None,
+                                                                                None]
+    ula = doppler[:, ULA_TX, ULA_RX] * np.hanning(len(ULA_TX))[None, :, None]
+    image = np.abs(np.fft.fft(ula, n=N_ANGLE_BINS, axis=1)) ** 2
+    image[[0, 1, -1]] = 0  # static bins are not searched
+    return float(image.max()), truth
+
+
+def _noise_floor_range(label, *, reference_m=200.0, seed=0):
+    """Range where the target's processed peak equals the noise maximum of the window,
+    from a simulation at ``reference_m`` and the R^-4 law of a target far beyond its own
+    size (checked by ``test_moving_target_power_follows_r4``)."""
+    scene = make_scene("long-range-moving", seed=seed, label=label, distance_m=reference_m)
+    peak, truth = _moving_peak_power(scene)
+    floor = _processed_noise_power(scene_config(scene)) * (
+        np.log(DETECTION_WINDOW_CELLS) + np.euler_gamma)
+    return truth.depth_m * (peak / floor) ** 0.25
+
+
+_PERSON_TOO_WEAK = pytest.mark.xfail(
+    strict=True, reason="walking person reaches the noise floor at ~85 m (paper 229 m): "
+    "-4 dBsm total and only the torso (~-10 dBsm) in one Doppler bin; see notes")
+
+
+@pytest.mark.parametrize("label, paper_range_m", [
+    ("car", 305.0), ("stop sign", 298.0),
+    pytest.param("person", 229.0, marks=_PERSON_TOO_WEAK),
+])
+def test_moving_target_reaches_noise_floor_near_paper_range(label, paper_range_m):
+    ranges = [_noise_floor_range(label, seed=s) for s in range(2)]
+    print(f"moving {label}: noise floor at {np.round(ranges)} m (paper {paper_range_m})")
+    assert 0.75 * paper_range_m <= np.median(ranges) <= 1.25 * paper_range_m
+
+
+# --- static targets in clutter (paper Sec. 9.3) ------------------------------------------
+
+DETECTION_THRESHOLD_DB = 13.0
+"""Peak over the median of the reference cells that an ordered-statistic CFAR (k = N/2,
+robust to the discrete clutter of the sites) needs for Pfa ~ 1e-5 to 1e-6 (Richards,
+*Fundamentals of Radar Signal Processing*, Sec. 6.5)."""
+
+
+def _static_scnr_db(label, distance_m, seed):
+    """Target peak over the local clutter-plus-noise level in its azimuth span (dB).
+
+    The target peak is the largest cell of the target-only, noise-free image within the
+    truth azimuth span (+-1 bin) and depth .. depth + 3 m; the interference is the mean
+    median of the full noisy image (clutter + noise) over the same azimuths at depth
+    -12..-4 m and depth +6..+14 m, the reference cells of an OS-CFAR detector.
+    """
+    scene = make_scene("long-range-static", seed=seed, label=label, distance_m=distance_m)
+    target = next(o for o in scene.objects if o.of_interest)
+    truth = object_truth(scene, target)
+    only = type(scene)(objects=(target,), ground_z_m=scene.ground_z_m, meta=scene.meta)
+    signal, ranges, azimuth = _static_image(only)
+    full, _, _ = _static_image(scene, noise=True, seed=seed)
+    lo, hi = truth.azimuth_deg
+    az = np.flatnonzero((azimuth >= lo - 0.5) & (azimuth <= hi + 0.5))
+    az = np.arange(max(az.min() - 1, 0), min(az.max() + 2, len(azimuth)))
+    depth = truth.depth_m
+    cells = (ranges >= depth - 0.3) & (ranges <= depth + 3.0)
+    reference = ((ranges > depth - 12) & (ranges < depth - 4)) | (
+        (ranges > depth + 6) & (ranges < depth + 14))
+    peak = (signal[np.ix_(az, np.flatnonzero(cells))] ** 2).max()
+    interference = np.median(full[np.ix_(az, np.flatnonzero(reference))] ** 2)
+    return 10 * np.log10(peak / interference)
+
+
+def _detected_fraction(label, distance_m, seeds=range(4)):
+    values = [_static_scnr_db(label, distance_m, s) for s in seeds]
+    return float(np.mean(np.array(values) >= DETECTION_THRESHOLD_DB)), values
+
+
+def test_static_car_stays_detectable_to_90_m_in_clutter():
+    fraction, values = _detected_fraction("car", 90.0)
+    print(f"static car at 90 m: SCNR {np.round(values, 1)} dB")
+    assert fraction >= 0.5
+
+
+@pytest.mark.parametrize("label", ["person", "stop sign"])
+def test_static_person_and_sign_fade_by_60_m(label):
+    near, near_values = _detected_fraction(label, 20.0)
+    far, far_values = _detected_fraction(label, 70.0)
+    print(f"static {label}: SCNR at 20 m {np.round(near_values, 1)}, 70 m "
+          f"{np.round(far_values, 1)} dB")
+    assert near >= 0.5 > far

@@ -1,0 +1,145 @@
+"""Scenario scenes: names, determinism, range configurations, objects, truth."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from metamoran.radar.config import PRESETS
+from metamoran.sim.bundle import object_truth
+from metamoran.sim.scenarios import (
+    ORIENTATION_CAR_YAWS_DEG,
+    ORIENTATION_SIGN_YAWS_DEG,
+    SCENARIOS,
+    make_scene,
+    preset_for_range,
+    scene_camera,
+    scene_config,
+)
+
+CLUTTER = {"building", "fence", "pole", "wall", "train", "tree"}
+
+
+def _target(scene):
+    targets = [o for o in scene.objects if o.of_interest]
+    assert len(targets) == 1
+    return targets[0]
+
+
+def test_unknown_scenario_and_label_are_refused():
+    with pytest.raises(ValueError, match="unknown scenario"):
+        make_scene("nope", seed=0)
+    with pytest.raises(ValueError, match="label"):
+        make_scene("depth-los", seed=0, label="bicycle")
+
+
+@pytest.mark.parametrize("name", SCENARIOS)
+def test_same_seed_same_scene_other_seed_other_scene(name):
+    a = make_scene(name, seed=3, index=1)
+    b = make_scene(name, seed=3, index=1)
+    assert [o.label for o in a.objects] == [o.label for o in b.objects]
+    for oa, ob in zip(a.objects, b.objects, strict=True):
+        np.testing.assert_array_equal(oa.scatterers.positions_m, ob.scatterers.positions_m)
+        np.testing.assert_array_equal(oa.scatterers.sqrt_rcs_m, ob.scatterers.sqrt_rcs_m)
+    c = make_scene(name, seed=4, index=1)
+    assert not np.array_equal(
+        np.concatenate([o.scatterers.sqrt_rcs_m for o in a.objects]),
+        np.concatenate([o.scatterers.sqrt_rcs_m for o in c.objects]))
+    ids = [o.instance_id for o in a.objects]
+    assert len(set(ids)) == len(ids) and min(ids) > 0
+    assert a.meta["scenario"] == name and a.meta["preset"] in PRESETS
+
+
+def test_presets_follow_the_paper_range_buckets():
+    assert preset_for_range(8.0) == "range-20m"
+    assert preset_for_range(35.0) == "range-60m"
+    assert preset_for_range(85.0) == "range-120m"
+    assert preset_for_range(300.0) == "range-320m"
+    for name, index in [("depth-los", 0), ("depth-los", 1), ("long-range-static", 0),
+                        ("long-range-moving", 2), ("radar-only", 0)]:
+        scene = make_scene(name, seed=0, index=index)
+        truth = object_truth(scene, _target(scene))
+        assert truth.depth_m + 2.5 < 0.9 * scene_config(scene).max_range_m
+
+
+def test_depth_scenes_span_3_to_58_m_in_clutter_at_two_sites():
+    sites, labels, distances = set(), set(), []
+    for index in range(12):
+        scene = make_scene("depth-los", seed=1, index=index)
+        target = _target(scene)
+        labels.add(target.label)
+        sites.add(scene.meta["site"])
+        clutter = [o for o in scene.objects if o.label in CLUTTER or not o.of_interest]
+        assert len(clutter) >= 5
+        distances.append(np.hypot(*target.primitives[0].bounds()[0][:2]))
+        truth = object_truth(scene, target)
+        assert truth.los, f"index {index}: LOS scene hides its target"
+    assert sites == {"parking-lot", "roadside"}
+    assert labels == {"car", "person", "stop sign"}
+    assert 3.0 <= min(distances) and max(distances) <= 60.0
+
+
+def test_plos_scenes_hide_part_of_the_target_behind_carts():
+    hidden = 0
+    for index in range(6):
+        scene = make_scene("depth-plos", seed=2, index=index)
+        assert any(o.label == "cart" for o in scene.objects)
+        truth = object_truth(scene, _target(scene))
+        hidden += not truth.los
+        assert 0.0 < truth.extra["visible_fraction"] <= 1.0
+    assert hidden >= 4
+
+
+def test_truth_depth_is_nearest_visible_surface():
+    scene = make_scene("reflectivity", seed=0, label="car", distance_m=20.0, yaw_rad=0.0)
+    truth = object_truth(scene, _target(scene))
+    # car centred at 20 m, driving away: its rear face is 2.25 m nearer
+    assert truth.depth_m == pytest.approx(20.0 - 2.25, abs=0.05)
+    assert truth.azimuth_deg[0] < 0 < truth.azimuth_deg[1]
+    assert not truth.moving and truth.velocity_mps == 0.0
+
+
+def test_long_range_moving_targets_move_and_clutter_is_stronger():
+    for index in range(3):
+        scene = make_scene("long-range-moving", seed=5, index=index)
+        target = _target(scene)
+        truth = object_truth(scene, target)
+        assert truth.moving and abs(truth.velocity_mps) > 0.5
+        assert 60.0 <= truth.extra["distance_m"] <= 321.0
+        clutter_rcs = max(o.scatterers.rcs_m2.sum() for o in scene.objects
+                          if not o.of_interest and o.label != "ground")
+        # static clutter ~20 dB (or more) above the target
+        assert 10 * np.log10(clutter_rcs / target.scatterers.rcs_m2.sum()) > 15.0
+
+
+def test_radar_only_reflectivity_orientation_are_clutter_free():
+    for name in ("radar-only", "reflectivity", "orientation"):
+        scene = make_scene(name, seed=0)
+        assert sorted(o.label for o in scene.objects if not o.of_interest) == ["ground"]
+    yaws = {round(np.rad2deg(make_scene("orientation", seed=0, index=i).objects[0]
+                             .primitives[0].normal[0]), 3) for i in range(7)}
+    assert len(yaws) == len(ORIENTATION_SIGN_YAWS_DEG)
+    labels = [_target(make_scene("orientation", seed=0, index=i)).label for i in range(15)]
+    assert labels.count("car") == len(ORIENTATION_CAR_YAWS_DEG)
+
+
+def test_camera_is_the_paper_rig():
+    camera, extrinsics = scene_camera(make_scene("depth-los", seed=0))
+    assert (camera.width, camera.height) == (1224, 1024)
+    fov_deg = np.degrees(2 * np.arctan(camera.width / 2 / camera.K[0, 0]))
+    assert 55 <= fov_deg <= 70
+    np.testing.assert_allclose(extrinsics.rotation, [[1, 0, 0], [0, 0, 1], [0, -1, 0]])
+    np.testing.assert_allclose(extrinsics.translation_m, [0, 0, 0.15])
+
+
+def test_rcs_of_the_object_models_matches_literature_ranges():
+    lam = PRESETS["range-60m"].wavelength_m
+    del lam
+    person = [10 * np.log10(_target(make_scene("reflectivity", seed=s, label="person",
+                                                distance_m=30.0)).scatterers.rcs_m2.sum())
+              for s in range(4)]
+    assert all(-10.0 <= v <= 0.0 for v in person)
+    car = [10 * np.log10(_target(make_scene("reflectivity", seed=s, label="car",
+                                             distance_m=30.0)).scatterers.rcs_m2.sum())
+           for s in range(8)]
+    assert 0.0 <= np.median(car) <= 20.0
