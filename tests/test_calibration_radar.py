@@ -14,6 +14,7 @@ from metamoran.io.radar_calibration import read_radar_calibration, write_radar_c
 from metamoran.radar.array import mmwcas_array
 from metamoran.radar.calibration import (
     apply_calibration,
+    calibration_correction,
     calibration_from_ti_mat,
     estimate_calibration,
     ti_hann_window,
@@ -408,3 +409,31 @@ def test_json_missing_and_invalid(tmp_path):
     bad.write_text("{not json")
     with pytest.raises(InputError, match="JSON"):
         read_radar_calibration(bad)
+
+
+def test_apply_in_place(mismatch):
+    rng = np.random.default_rng(8)
+    cube = _mismatched(CAL_CONFIG, np.array([0.0, 5.0, 0.0]), mismatch, rng)
+    calibration = estimate_calibration(cube, CAL_CONFIG)
+    expected = apply_calibration(cube, calibration, CAL_CONFIG)
+    result = apply_calibration(cube, calibration, CAL_CONFIG, out=cube)
+    assert result is cube
+    np.testing.assert_array_equal(cube, expected)
+    with pytest.raises(ValueError, match="complex64"):
+        apply_calibration(cube, calibration, CAL_CONFIG, out=np.empty(cube.shape, complex))
+
+
+def test_correction_table_equals_direct_formula_for_any_sample_count(mismatch):
+    # the blocked phase ramp must equal exp(-j 2 pi delta n / (interp N_cal)) exactly,
+    # also when the sample count is not a multiple of the block
+    rng = np.random.default_rng(9)
+    calibration = estimate_calibration(
+        _mismatched(CAL_CONFIG, np.array([0.0, 5.0, 0.0]), mismatch, rng), CAL_CONFIG
+    )
+    config = CAL_CONFIG.with_(n_samples=250)
+    table = calibration_correction(calibration, config, equalize_amplitude=True)
+    ref = calibration.reference
+    delta = calibration.range_bin - calibration.range_bin[ref]
+    direct = np.exp(-2j * np.pi * delta[..., None] * np.arange(250) / (5 * 256))
+    direct *= (calibration.peak_value[ref] / calibration.peak_value)[..., None]
+    np.testing.assert_allclose(table, direct, rtol=1e-6, atol=1e-6 * np.abs(direct).max())

@@ -20,7 +20,9 @@ def _range_peak_m(capture, azimuth_deg):
     chirp = cube.mean(axis=0)[tx, rx]
     spectrum = np.fft.fft(chirp * np.hanning(config.n_samples), axis=-1)
     image = np.abs(np.fft.fftshift(np.fft.fft(spectrum, n=256, axis=0), axes=0))
-    azimuth = np.degrees(np.arcsin(2 * np.fft.fftshift(np.fft.fftfreq(256))))
+    # element x grows to the right and the IF phase is +2 pi f0 tau, so a target on the
+    # right (positive azimuth) gives a phase falling along the array: negative FFT bins
+    azimuth = -np.degrees(np.arcsin(2 * np.fft.fftshift(np.fft.fftfreq(256))))
     inside = (azimuth >= azimuth_deg[0] - 1) & (azimuth <= azimuth_deg[1] + 1)
     peak_bin = int(np.argmax(image[inside].max(axis=0)))
     return peak_bin * config.sample_rate_hz / config.n_samples / config.slope_hz_per_s \
@@ -46,7 +48,8 @@ def test_simulate_writes_count_bundles_that_load_back(tmp_path, capsys):
         assert capture.image is None  # radar-only: camera failure
         truth = capture.truth[0]
         # strongest return lies on the object, between its nearest point and 3 m behind
-        assert truth.depth_m - 0.2 <= _range_peak_m(capture, truth.azimuth_deg) <= truth.depth_m + 3.0
+        peak_m = _range_peak_m(capture, truth.azimuth_deg)
+        assert truth.depth_m - 0.2 <= peak_m <= truth.depth_m + 3.0
         bad = capture.frames.frame(0)
         assert np.all(bad[: capture.config.n_loops // 2] == 0)  # TDA2's bad first frame
 

@@ -160,3 +160,41 @@ def test_doppler_depth_fills_objects_the_static_path_missed():
     assert objects[0].status == "ok" and objects[0].depth_m == pytest.approx(95.0)
     assert "Doppler" in objects[0].notes[0]
     assert objects[1].depth_m == 12.0  # already ranged by the static path: untouched
+
+
+def _point_sweep_simulator(amplitude_at_100m: float):
+    """A car-like point mover whose IF amplitude falls as 1 / R^2 (radar equation)."""
+
+    def simulate(label, range_m, seed):
+        from metamoran.fusion.moving import SweepCapture
+
+        target = _target(range_m, 4.0, -7.0, amplitude_at_100m * (100.0 / range_m) ** 2)
+        cube = point_target_cube(CONFIG_320M, ARRAY, [target], noise_std=1.0,
+                                 rng=np.random.default_rng(seed))
+        return SweepCapture(cube, CONFIG_320M, ARRAY, truth_range_m=range_m,
+                            truth_azimuth_rad=math.radians(4.0), truth_velocity_mps=-7.0)
+
+    return simulate
+
+
+def test_coarse_range_sweep_follows_the_radar_equation(tmp_path):
+    from metamoran.fusion.moving import sweep_detection_range
+    from metamoran.fusion.moving_figures import plot_range_doppler, plot_snr_vs_range
+
+    simulate = _point_sweep_simulator(0.027)
+    sweeps = sweep_detection_range([100.0, 200.0, 300.0], labels=("car",), seeds=(1,),
+                                   simulate=simulate)
+    car = sweeps["car"]
+    assert car.detected[:, 0].tolist() == [True, True, False]
+    assert car.max_detection_range_m == 200.0
+    snr = car.median_snr_db()
+    assert snr[0] - snr[1] == pytest.approx(40 * math.log10(2.0), abs=1.5)  # R^-4 in power
+    assert np.all(car.median_abs_range_error_m()[:2] < 0.3)
+    assert car.to_dict()["max_detection_range_m"] == 200.0
+    figure = plot_snr_vs_range(sweeps, tmp_path / "dop_longrange.png")
+    assert figure.stat().st_size > 10_000
+    frame = simulate("car", 200.0, 1)
+    detections = detect_moving(frame.cube, frame.config, frame.array)
+    rd = plot_range_doppler(frame.cube, frame.config, frame.array, detections,
+                            tmp_path / "range_doppler.png")
+    assert rd.stat().st_size > 10_000

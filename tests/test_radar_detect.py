@@ -104,7 +104,9 @@ def test_elevation_from_the_elevation_rows():
 
 
 def test_static_removal_keeps_movers_and_noise_gives_nothing():
-    targets = [_target(4.0, 0.0, amplitude=5.0), _target(9.0, -12.0, velocity_mps=0.7)]
+    # The mover is 30 dB weaker than the static reflector (paper Sec. 8.4: movers found
+    # by Doppler ~20 dB below the static clutter).
+    targets = [_target(4.0, 0.0, amplitude=31.6), _target(9.0, -12.0, velocity_mps=0.7)]
     rng = np.random.default_rng(14)
     cube = point_target_cube(CONFIG, ARRAY, targets, noise_std=4.0, rng=rng)
     movers = detect_targets(cube, CONFIG, ARRAY, remove_static=True)
@@ -143,3 +145,30 @@ def test_long_range_preset_far_targets():
         assert abs(np.rad2deg(found.azimuth_rad - azimuth_rad)) <= 0.2
         radial = np.asarray(target.velocity_mps, float)
         assert abs(found.velocity_mps - radial) <= 0.5 * config.velocity_resolution_mps
+
+
+@pytest.mark.parametrize("remove_static", [False, True])
+def test_fast_range_doppler_stage_equals_the_public_chain(remove_static):
+    from metamoran.radar import detect as detect_module
+    from metamoran.radar.processing import (
+        doppler_fft,
+        range_doppler_map,
+        range_fft,
+        remove_static_clutter,
+    )
+
+    config = CONFIG.with_(n_loops=16, n_samples=64, ramp_end_time_s=20e-6)
+    rng = np.random.default_rng(16)
+    shape = (16, 12, 16, 64)
+    cube = (rng.standard_normal(shape) + 1j * rng.standard_normal(shape)).astype(np.complex64)
+    cube += 3.0  # a static component for the removal to take out
+    expected, _, _ = range_doppler_map(cube, config, remove_static=remove_static)
+    for workers in (None, 2):
+        spectrum, power = detect_module._range_doppler_power(
+            cube, range_window="hann", doppler_window="hann", remove_static=remove_static,
+            workers=workers)
+        np.testing.assert_allclose(power, expected, rtol=1e-4, atol=1e-3 * expected.max())
+    literal = doppler_fft(range_fft(remove_static_clutter(cube) if remove_static else cube))
+    cells_d, cells_k = np.array([3, 0, 15]), np.array([5, 63, 20])  # fftshifted Doppler
+    vectors = detect_module._doppler_vectors(spectrum, (cells_d - 8) % 16, cells_k)
+    np.testing.assert_allclose(vectors, literal[cells_d, :, :, cells_k], rtol=1e-4, atol=1e-3)

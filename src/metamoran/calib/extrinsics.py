@@ -407,10 +407,13 @@ class _Problem:
 
 
 def _pnp_start(problem: _Problem, subset: np.ndarray) -> np.ndarray | None:
-    ok, rvec, tvec = cv2.solvePnP(
-        problem.points_m[subset], problem.pixel_uv[subset], problem.K, problem.dist,
-        flags=cv2.SOLVEPNP_SQPNP,
-    )
+    try:
+        ok, rvec, tvec = cv2.solvePnP(
+            problem.points_m[subset], problem.pixel_uv[subset], problem.K, problem.dist,
+            flags=cv2.SOLVEPNP_SQPNP,
+        )
+    except cv2.error:  # degenerate subset (e.g. collinear reflectors)
+        return None
     if not ok:
         return None
     return np.concatenate([rvec.ravel(), tvec.ravel()])

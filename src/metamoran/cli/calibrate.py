@@ -17,7 +17,11 @@ def command() -> None:
 
 def _register() -> None:
     # One line per calibration subcommand module (each exposes ``command``).
-    pass
+    from . import calibrate_camera, calibrate_extrinsics, calibrate_radar
+
+    command.add_command(calibrate_radar.command)
+    command.add_command(calibrate_camera.command)
+    command.add_command(calibrate_extrinsics.command)
 
 
 _register()

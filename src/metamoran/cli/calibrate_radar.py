@@ -85,7 +85,8 @@ def _summary(calibration, out_path: Path) -> str:
         / (2 * abs(calibration.slope_hz_per_s) * n_bins) if n_bins else float("nan")
     )
     offsets = calibration.range_bin - ref_bin
-    phase_deg = np.degrees(np.angle(calibration.peak_value / calibration.peak_value[ref_tx, ref_rx]))
+    reference_peak = calibration.peak_value[ref_tx, ref_rx]
+    phase_deg = np.degrees(np.angle(calibration.peak_value / reference_peak))
     return (
         f"wrote {out_path}: reference TX{ref_tx + 1}/RX{ref_rx + 1} peak bin {ref_bin} "
         f"({ref_bin * metres_per_bin:.3f} m); bin offsets {offsets.min()}..{offsets.max()}; "

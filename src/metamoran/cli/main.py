@@ -36,6 +36,7 @@ def _register() -> None:
     cli.add_command(__import__(f"{__package__}.radar", fromlist=["command"]).command)
     cli.add_command(__import__(f"{__package__}.eval", fromlist=["command"]).command)
     cli.add_command(__import__(f"{__package__}.simulate", fromlist=["command"]).command)
+    cli.add_command(__import__(f"{__package__}.run", fromlist=["command"]).command)
 
 
 _register()

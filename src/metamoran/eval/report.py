@@ -93,6 +93,8 @@ def summarize(outcomes: Sequence, *, suite: str = "paper", limit: int | None = N
         "depth_error_m": _method_summaries(depth_objects, "depth_error_m"),
         "imaging_error_m": _method_summaries(depth_objects, "imaging_error_m"),
         "detection": _detection(depth_objects),
+        "pipeline_notes": _notes(by_kind["depth"]),
+        "same_as_naive_fraction": _same_as_naive(depth_objects),
         "breakdowns": {key: _breakdowns(depth_objects + static_objects, key)
                        for key in ("depth_error_m", "imaging_error_m")},
         "samples": [_sample(o) for o in depth_objects + static_objects],
@@ -121,6 +123,30 @@ def _objects(records: list[dict], *, exclude_scenario: str | None = None,
         for obj in record["objects"]:
             out.append(dict(obj, scenario=scenario, spec=record.get("spec", {})))
     return out
+
+
+def _notes(records: list[dict]) -> dict:
+    """How many depth scenes carried each pipeline-configuration note (scene.py)."""
+    counts = defaultdict(int)
+    for record in records:
+        for note in record.get("notes", []):
+            counts[note] += 1
+    return {"n_scenes": len(records), "counts": dict(counts)}
+
+
+SAME_PEAK_M = 0.5
+"""Metamoran and naive fusion depths closer than this (metres) chose the same peak."""
+
+
+def _same_as_naive(objects: list[dict]) -> float | None:
+    """Fraction of objects where Metamoran's depth is the naive baseline's peak (it did not
+    move off the strongest in-span reflector)."""
+    pairs = [(o["depth_m"].get("metamoran"), o["depth_m"].get("naive_fusion"))
+             for o in objects]
+    pairs = [(a, b) for a, b in pairs if a is not None and b is not None]
+    if not pairs:
+        return None
+    return sum(abs(a - b) < SAME_PEAK_M for a, b in pairs) / len(pairs)
 
 
 def _method_summaries(objects: list[dict], key: str) -> dict:
@@ -396,9 +422,18 @@ def _why_error(doc: dict, key: str, method: str, stat: str) -> str:
         parts.append(f"{missed} of {detection['n_objects']} objects without a Metamoran "
                      f"depth ({', '.join(f'{k}: {v}' for k, v in detection['statuses'].items())})"
                      f" are excluded from its errors")
+    notes = doc.get("pipeline_notes", {})
+    for note, count in notes.get("counts", {}).items():
+        parts.append(f"{count} of {notes['n_scenes']} depth scenes: {note}")
+    same = doc.get("same_as_naive_fraction")
+    if same:
+        parts.append(f"Metamoran kept the naive (strongest in-span) peak for {same:.0%} of "
+                     f"objects")
     worst = None
     for name, groups in doc["breakdowns"][key].items():
         for group, summaries in groups.items():
+            if group == RANGE_BUCKETS_M[-1][0]:  # long-range static: not in the headline
+                continue
             s = summaries[method]
             if s["n"] and (worst is None or s[stat] > worst[2]):
                 worst = (name, group, s[stat], s["n"])

@@ -1,0 +1,29 @@
+"""The Metamoran pipeline: camera-guided radar depth estimation and depth imaging.
+
+Stages and modules (paper sections in brackets):
+
+=====================  ===============================================================
+``geometry``           pixel -> camera ray (distortion) -> radar frame; instance
+                       azimuth spans; the mask row at radar elevation 0 per column
+``contour``            S = M . P and the contour C with a robust reference depth and
+                       outlier rejection [Sec. 4.1, Algorithm 1]
+``template``           exact per-channel point-reflector model (Eq. 1), loop-averaged
+                       elevation-0 channels, padded range spectra
+``matched_filter``     P(d) over depth shifts: literal (synthesise + correlate) and fast
+                       (back-projection, same d*), coherent and non-coherent [Sec. 4.1]
+``heatmap``            gain-normalised range-azimuth beamforming (display, peak search)
+``clutter``            CLEAN / successive cancellation on the raw I/Q with sub-bin
+                       refinement and least-squares amplitudes [Sec. 4.2]
+``weak``               per-class received-strength bounds vs distance, fitted and
+                       shipped as ``data/weak_reflection_bounds.json`` [Sec. 4.3]
+``occlusion``          occluder detection from masks; farther/closer peak rule [Sec. 6.1]
+``imaging``            sparse peaks + shifted contour + per-azimuth-bin outlier
+                       rejection = depth image; modified Hausdorff error [Sec. 5, Alg. 2]
+``baselines``          naive fusion and monocular depth [Sec. 7]
+``result``             result records and ``result.json`` (CAPTURE_FORMAT.md)
+``figures``            heatmaps, P(d), depth images, labelled camera image
+``pipeline``           ``run_pipeline(capture, *, options) -> PipelineResult``
+``suite``              suite numbers against truth and lidar; bounds fitting
+``moving``             Doppler detection of moving objects (hook of ``run_pipeline``)
+=====================  ===============================================================
+"""

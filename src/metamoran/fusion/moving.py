@@ -50,6 +50,7 @@ from ..types import Capture
 __all__ = [
     "MovingDetection",
     "detect_moving",
+    "detection_map",
     "CAMERA_USEFUL_RANGE_M",
     "pan_tilt_rad",
     "moving_to_json",
@@ -107,7 +108,7 @@ def detect_moving(
     guard_cells: tuple[int, int] = (2, 2),
     training_cells: tuple[int, int] = (4, 8),
     min_range_m: float = 1.0,
-    zero_doppler_guard_bins: int = 1,
+    zero_doppler_guard_bins: int = 0,
     max_detections: int = 32,
     resolve_ambiguity: bool = True,
     azimuth_oversample: int = 8,
@@ -134,8 +135,12 @@ def detect_moving(
     min_range_m : float
         Detections nearer than this are dropped (DC leakage, TX-RX coupling).
     zero_doppler_guard_bins : int
-        Doppler bins either side of zero velocity left out of detection: what remains
-        there after static-clutter removal is clutter residue, not motion.
+        Doppler bins either side of the zero-velocity bin left out of detection
+        (the zero bin itself is always left out: with the rectangular Doppler window
+        it is exactly zero after static-clutter removal). Default 0: a mover whose
+        aliased velocity is within a bin of zero (a TDM blind speed, e.g. 5.2 m/s
+        with ``PRESETS["range-120m"]``) is still seen in the neighbouring bin. Use 1
+        on real captures with wind-blown clutter residue.
     max_detections : int
         At most this many detections, strongest first.
     resolve_ambiguity : bool
@@ -209,6 +214,40 @@ def detect_moving(
         )
     detections.sort(key=lambda det: -det.snr_db)
     return detections
+
+
+def detection_map(
+    cube: np.ndarray,
+    config: RadarConfig,
+    array: AntennaArray,
+    *,
+    range_window: str | None = "boxcar",
+    doppler_window: str | None = "boxcar",
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The coherent range-Doppler map that :func:`detect_moving` thresholds.
+
+    Returns
+    -------
+    power : ndarray (n_loops, n_samples)
+        Largest azimuth-beam power over the aliasing integers per (Doppler, range) cell,
+        after static-clutter removal (see :func:`_beam_max_power`).
+    velocity_mps : ndarray (n_loops,)
+        Measured (aliased) velocity of each row.
+    range_m : ndarray (n_samples,)
+        Range of each column (before the range-Doppler coupling correction).
+    """
+    cube = _check_cube(cube, config, array)
+    spectrum = doppler_fft(
+        remove_static_clutter(range_fft(cube, window=range_window), axis=0),
+        window=doppler_window,
+        axis=0,
+    )
+    range_m = range_bin_to_m(np.arange(config.n_samples), config, config.n_samples)
+    return (
+        _beam_max_power(spectrum, config, array),
+        doppler_velocities_mps(config, config.n_loops),
+        range_m,
+    )
 
 
 # --- step helpers -----------------------------------------------------------------------
@@ -302,6 +341,7 @@ def _threshold(
     allowed[:, : int(math.ceil(min_range_m / config.range_resolution_m))] = False
     centre = n_doppler // 2
     allowed[max(centre - zero_doppler_guard_bins, 0) : centre + zero_doppler_guard_bins + 1] = False
+    allowed[centre] = False
     return CfarResult(
         detections=(power_map > threshold) & allowed,
         noise_power=ca.noise_power,
@@ -652,7 +692,8 @@ class SweepCapture:
     """One simulated frame of a range sweep and the truth of its moving target.
 
     ``truth_range_m`` is the target's depth (its nearest scatterer, the paper's d*),
-    ``truth_azimuth_rad`` the azimuth of its centroid.
+    ``truth_azimuth_rad`` the azimuth of its centroid and ``truth_azimuth_span_rad``
+    the (min, max) azimuth of its scatterers.
     """
 
     cube: np.ndarray
@@ -661,6 +702,7 @@ class SweepCapture:
     truth_range_m: float
     truth_azimuth_rad: float
     truth_velocity_mps: float
+    truth_azimuth_span_rad: tuple[float, float] | None = None
 
 
 @dataclass(frozen=True)
@@ -756,8 +798,9 @@ def sweep_detection_range(
     scenario : str
         Scenario of the default ``simulate``.
     match_range_m, match_azimuth_deg : float
-        A detection is the target's when within these of its true depth and azimuth
-        (a car's strongest scatterer may lie a few metres behind its nearest point).
+        A detection is the target's when within these of its true depth and of its
+        azimuth span (a car's strongest scatterer may lie a few metres behind its
+        nearest point).
     **detect_options
         Passed to :func:`detect_moving`.
 
@@ -805,10 +848,11 @@ def _match_target(
     match_range_m: float,
     match_azimuth_rad: float,
 ) -> MovingDetection | None:
+    low, high = frame.truth_azimuth_span_rad or (frame.truth_azimuth_rad,) * 2
     close = [
         det for det in detections
         if abs(det.range_m - frame.truth_range_m) <= match_range_m
-        and abs(det.azimuth_rad - frame.truth_azimuth_rad) <= match_azimuth_rad
+        and low - match_azimuth_rad <= det.azimuth_rad <= high + match_azimuth_rad
     ]
     return max(close, key=lambda det: det.snr_db) if close else None
 
@@ -829,6 +873,7 @@ def _scenario_simulator(scenario: str):
         centroid_m = positions_m.mean(axis=0)
         line_of_sight = centroid_m / np.linalg.norm(centroid_m)
         cube = simulate_scene(scene, config=config, array=array, n_frames=1, seed=seed)[0]
+        azimuths = np.arctan2(positions_m[:, 0], positions_m[:, 1])
         return SweepCapture(
             cube=cube,
             config=config,
@@ -836,6 +881,7 @@ def _scenario_simulator(scenario: str):
             truth_range_m=float(np.linalg.norm(positions_m, axis=1).min()),
             truth_azimuth_rad=float(math.atan2(centroid_m[0], centroid_m[1])),
             truth_velocity_mps=float(np.dot(target.velocity_mps, line_of_sight)),
+            truth_azimuth_span_rad=(float(azimuths.min()), float(azimuths.max())),
         )
 
     return simulate

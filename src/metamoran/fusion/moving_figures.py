@@ -30,8 +30,12 @@ import numpy as np  # noqa: E402
 
 from ..radar.array import AntennaArray  # noqa: E402
 from ..radar.config import RadarConfig  # noqa: E402
-from ..radar.processing import range_doppler_map  # noqa: E402
-from .moving import MovingDetection, RangeSweep, sweep_detection_range  # noqa: E402
+from .moving import (  # noqa: E402
+    MovingDetection,
+    RangeSweep,
+    detection_map,
+    sweep_detection_range,
+)
 
 __all__ = ["plot_range_doppler", "plot_snr_vs_range", "main"]
 
@@ -47,19 +51,19 @@ def plot_range_doppler(
     *,
     title: str = "",
 ) -> Path:
-    """Range-Doppler power after static-clutter removal, detections marked.
+    """Coherent range-Doppler detection map after static-clutter removal, detections marked.
 
-    The map is :func:`metamoran.radar.processing.range_doppler_map` (channels summed
-    non-coherently, Hann windows) in dB; each detection is drawn at its *measured*
-    (aliased) velocity, labelled with its resolved velocity and SNR.
+    The map is :func:`metamoran.fusion.moving.detection_map` (the largest azimuth beam
+    over the aliasing hypotheses, the statistic the CFAR thresholds) in dB over its
+    median; each detection is drawn at its *measured* (aliased) velocity, labelled with
+    its resolved velocity and SNR.
     """
-    del array
-    power, velocity_mps, range_m = range_doppler_map(cube, config, remove_static=True)
+    power, velocity_mps, range_m = detection_map(cube, config, array)
     power_db = 10.0 * np.log10(np.maximum(power, np.finfo(np.float32).tiny))
     floor_db = float(np.median(power_db))
     fig, ax = plt.subplots(figsize=(8, 4.5))
     mesh = ax.pcolormesh(range_m, velocity_mps, power_db - floor_db, shading="auto",
-                         cmap="viridis", vmin=0.0, vmax=max(25.0, float(np.max(power_db)
+                         cmap="viridis", vmin=0.0, vmax=max(10.0, float(np.max(power_db)
                                                                          - floor_db)))
     fig.colorbar(mesh, ax=ax, label="power over median (dB)")
     span = 2 * config.max_velocity_mps

@@ -102,17 +102,39 @@ def candidate_peaks(
 
 
 def choose_peak(
-    depths_m: np.ndarray, power: np.ndarray, occlusion: OcclusionAssessment
+    depths_m: np.ndarray,
+    power: np.ndarray,
+    occlusion: OcclusionAssessment,
+    *,
+    occluder_depth_m: float | None = None,
 ) -> tuple[float, str]:
     """d* with the foreground/background rule of Sec. 6.1.
 
-    Returns the chosen depth and why: the strongest peak without unknown adjacent
-    instances; the farthest strong candidate when the mask is cut by an unknown
-    occluder in front; the closest when the object hides an unknown instance behind.
+    Parameters
+    ----------
+    depths_m, power : ndarray
+        P(d).
+    occlusion : OcclusionAssessment
+    occluder_depth_m : float, optional
+        Far edge of the unknown occluder in front (ranged with its own contour).
+
+    Returns
+    -------
+    depth_m : float
+    why : str
+        The strongest peak without unknown adjacent instances; when the mask is cut by an
+        unknown occluder in front, the strongest candidate peak behind the occluder (the
+        farthest candidate if its depth is unknown); when the object hides an unknown
+        instance behind it, the closest candidate.
     """
     best = float(depths_m[int(np.argmax(power))])
     if occlusion.unknown_occluders:
         peaks = candidate_peaks(depths_m, power)
+        if occluder_depth_m is not None:
+            behind = depths_m > occluder_depth_m
+            if np.any(behind):
+                depth = float(depths_m[behind][int(np.argmax(power[behind]))])
+                return depth, f"peak behind the occluder (ends at {occluder_depth_m:.2f} m)"
         return (float(peaks.max()) if peaks.size else best), "farther peak (mask truncated)"
     if occlusion.in_front_of and not occlusion.truncated:
         peaks = candidate_peaks(depths_m, power)

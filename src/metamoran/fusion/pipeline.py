@@ -70,6 +70,13 @@ class PipelineOptions:
         a car at 5 m spans ~50 degrees, so 120 points oversample every beam).
     detection_threshold : float
         Robust z-score of P(d*) over P's median required for ``ok``.
+    mono_window : (float, float) or None
+        The depth search is limited to ``[lo, hi] x`` the contour's monocular reference
+        depth. Monocular absolute errors reach ~33 % (AdaBins: 19.5 m at 60 m, paper
+        Sec. 4) and ~45 % in the simulator's error model; (0.4, 2.5) leaves margin both
+        ways while excluding the ground and near clutter a few metres from the radar,
+        which otherwise out-shine a person at 50 m by 1/R^4. ``None``: search
+        everything, as Algorithm 1 literally does.
     """
 
     object_ids: tuple[int, ...] | None = None
@@ -82,6 +89,7 @@ class PipelineOptions:
     fov_deg: float = 60.0
     max_contour_points: int = 120
     detection_threshold: float = 6.0
+    mono_window: tuple[float, float] | None = (0.4, 2.5)
 
 
 @dataclass
@@ -255,7 +263,12 @@ def _known_reflectors_in_span(
 def _bounds(options: PipelineOptions) -> WeakBounds | None:
     if not options.use_weak_bounds:
         return None
-    return options.weak_bounds if options.weak_bounds is not None else load_bounds()
+    if options.weak_bounds is not None:
+        return options.weak_bounds
+    try:
+        return load_bounds()
+    except FileNotFoundError:  # the shipped table is absent: no bound is known
+        return None
 
 
 def _range_object(
@@ -290,10 +303,12 @@ def _range_object(
         result.notes.append("cancelled known reflectors in span: "
                             + ", ".join(f"{i.label} {i.id}" for i, _ in known))
     samples = _cancel_known_reflectors(capture, samples, channels, known, target, options)
-    grid = depth_grid(config, min_depth_m=options.min_depth_m, max_depth_m=options.max_depth_m)
+    grid = _search_grid(config, contour, options)
     mf = matched_filter(samples, contour, config, channels, depths_m=grid,
                         coherent=options.coherent)
-    depth, why = choose_peak(mf.depths_m, mf.power, occlusion)
+    occluder_depth = _unknown_occluder_depth(capture, samples, channels, occlusion, grid,
+                                             options)
+    depth, why = choose_peak(mf.depths_m, mf.power, occlusion, occluder_depth_m=occluder_depth)
     depth = _refine_on_grid(mf, depth)
     score = _robust_z(mf.power, mf.power[int(np.argmin(np.abs(mf.depths_m - depth)))])
     result.confidence = float(1.0 / (1.0 + np.exp(-(score - options.detection_threshold) / 2)))
@@ -349,23 +364,60 @@ def _cancel_known_reflectors(
         contour = extract_contour(inst.mask, capture.mono_depth_m, capture.camera,
                                   capture.extrinsics, label=inst.label,
                                   max_points=options.max_contour_points)
+        # only its depth window is needed: a one-bin grid is enough
         grid = depth_grid(config, min_depth_m=options.min_depth_m,
-                          max_depth_m=options.max_depth_m)
+                          max_depth_m=options.max_depth_m, step_m=config.range_resolution_m)
         occluder_depth = matched_filter(samples, contour, config, channels, depths_m=grid,
                                         coherent=options.coherent).best_depth_m
         extent = CLASS_EXTENT_M.get(inst.label, 3.0)
 
-        def region(heatmap: Heatmap, span=inst_span.widened(np.radians(0.5))) -> np.ndarray:
+        region_span = inst_span.widened(np.radians(0.5))
+
+        def region(heatmap: Heatmap, span: AngularSpan = region_span) -> np.ndarray:
             return span.contains(heatmap.azimuth_rad)
 
         def threshold(heatmap: Heatmap, cells: np.ndarray, d=occluder_depth, e=extent):
             rows = (heatmap.range_m >= d - 0.3) & (heatmap.range_m <= d + e)
-            level = np.where(rows, heatmap.noise_floor() * 10 ** (12 / 20), np.inf)
+            level = np.where(rows, heatmap.noise_floor() * 10 ** (6 / 20), np.inf)
             return np.repeat(level[:, None], heatmap.values.shape[1], 1)
 
         samples = cancel_peaks(samples, config, channels, element_spacing_m=spacing,
-                               region=region, threshold=threshold, max_cycles=20).residual
+                               region=region, threshold=threshold, max_cycles=15).residual
     return samples
+
+
+def _search_grid(config, contour: Contour, options: PipelineOptions) -> np.ndarray:
+    """Depth grid of the search, limited by the monocular window when set."""
+    low, high = options.min_depth_m, options.max_depth_m or 0.98 * config.max_range_m
+    if options.mono_window is not None:
+        reference = contour.reference_range_m
+        low = max(low, options.mono_window[0] * reference)
+        high = min(high, options.mono_window[1] * reference)
+        if high - low < 4 * config.range_resolution_m:  # monocular says: beyond range
+            low, high = options.min_depth_m, options.max_depth_m or 0.98 * config.max_range_m
+    return depth_grid(config, min_depth_m=low, max_depth_m=high)
+
+
+def _unknown_occluder_depth(capture, samples, channels, occlusion, grid, options):
+    """Far edge of the unknown occluders in front, from their own contours' P(d).
+
+    Each occluder is ranged with its own contour; its footprint is the contiguous
+    region around its P(d) maximum above half the maximum (its depth extent as the
+    radar sees it). The object must lie behind the farthest footprint edge.
+    """
+    edges = []
+    for occluder_id in occlusion.unknown_occluders:
+        inst = next(i for i in capture.segmentation.instances if i.id == occluder_id)
+        contour = extract_contour(inst.mask, capture.mono_depth_m, capture.camera,
+                                  capture.extrinsics, max_points=options.max_contour_points)
+        mf = matched_filter(samples, contour, capture.config, channels, depths_m=grid,
+                            coherent=options.coherent)
+        above = mf.power >= 0.5 * mf.power.max()
+        k = mf.best_index
+        while k + 1 < above.size and above[k + 1]:
+            k += 1
+        edges.append(float(mf.depths_m[k]))
+    return max(edges) if edges else None
 
 
 def _refine_on_grid(mf: MatchedFilterResult, depth_m: float) -> float:

@@ -34,6 +34,7 @@ from .radar_only import (
     RadarOnlyClassifier,
     RadarOnlyObject,
     radar_only_objects,
+    radar_only_objects_from_cube,
 )
 
 __all__ = [
@@ -43,6 +44,7 @@ __all__ = [
     "fit_radar_only_classifier",
     "evaluate_radar_only_classifier",
     "collect_radar_only_samples",
+    "simulate_radar_only_samples",
     "main",
 ]
 
@@ -220,8 +222,9 @@ def collect_radar_only_samples(
 ) -> list[BoxSample]:
     """Simulate one ``scenario`` capture per seed and return its labelled boxes.
 
-    ``simulate(scenario, out_dir, seed=seed)`` defaults to
-    :func:`metamoran.sim.bundle.simulate_capture` and ``load(path)`` to
+    ``simulate(scenario, out_dir, seed=seed, index=seed, lidar=False)`` defaults to
+    :func:`metamoran.sim.bundle.simulate_capture` (scene ``index = seed``, so the
+    scenario's classes cycle with the seed) and ``load(path)`` to
     :func:`metamoran.io.capture.load_capture`.
     """
     if simulate is None:
@@ -232,8 +235,39 @@ def collect_radar_only_samples(
     with tempfile.TemporaryDirectory(dir=work_dir) as tmp:
         for seed in seeds:
             out_dir = Path(tmp) / f"{scenario}-{seed}"
-            simulate(scenario, out_dir, seed=seed)
+            simulate(scenario, out_dir, seed=seed, index=seed, lidar=False)
             samples += samples_from_capture(load(out_dir), seed=seed, **options)
+    return samples
+
+
+def simulate_radar_only_samples(
+    seeds: Iterable[int], *, scenario: str = "radar-only", **options: object
+) -> list[BoxSample]:
+    """Like :func:`collect_radar_only_samples`, in memory: the same scene, radar signal
+    (int16-quantised, thermal noise) and truth as a written capture, without the
+    file round trip (scene ``index = seed``; noise seeded by ``seed``)."""
+    from ..radar.array import mmwcas_array
+    from ..sim.bundle import object_truth
+    from ..sim.radar_signal import simulate_scene
+    from ..sim.scenarios import make_scene, scene_config
+
+    array = mmwcas_array()
+    samples = []
+    for seed in seeds:
+        scene = make_scene(scenario, seed=seed, index=seed)
+        config = scene_config(scene)
+        cube = simulate_scene(scene, config=config, array=array, n_frames=1, seed=seed)[0]
+        objects = radar_only_objects_from_cube(cube, config, array, classifier=None,
+                                               **options)
+        for obj in scene.objects:
+            if not obj.of_interest:
+                continue
+            truth = object_truth(scene, obj)
+            match = _truth_match(objects, truth)
+            if match is not None:
+                samples.append(BoxSample(match.range_m, match.length_m, match.width_m,
+                                         class_of_label(truth.label),
+                                         match.depth_m - truth.depth_m, seed))
     return samples
 
 
@@ -256,14 +290,19 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--scenario", default="radar-only")
     parser.add_argument("--out", default=None, help="classifier JSON (default: packaged)")
     parser.add_argument("--samples-out", default=None, help="also write the samples (JSON)")
+    parser.add_argument("--source", choices=("capture", "scene"), default="capture",
+                        help="capture: write and load bundles; scene: in memory")
     args = parser.parse_args(argv)
     train_seeds, test_seeds = _seed_range(args.train_seeds), _seed_range(args.test_seeds)
     if set(train_seeds) & set(test_seeds):
         parser.error("training and test seeds must differ")
-    train = collect_radar_only_samples(train_seeds, scenario=args.scenario)
-    test = collect_radar_only_samples(test_seeds, scenario=args.scenario)
+    collect = (collect_radar_only_samples if args.source == "capture"
+               else simulate_radar_only_samples)
+    train = collect(train_seeds, scenario=args.scenario)
+    test = collect(test_seeds, scenario=args.scenario)
     provenance = {
         "scenario": args.scenario,
+        "source": args.source,
         "train_seeds": args.train_seeds,
         "n_train": len(train),
         "test_seeds": args.test_seeds,

@@ -70,11 +70,23 @@ def write_radar_calibration(path: str | PathLike, calibration: RadarCalibration)
     Notes
     -----
     Floats are written with Python's shortest round-trip repr, so reading the file back
-    gives bit-identical ``peak_value``.
+    gives bit-identical ``peak_value``. Each TX row of ``range_bin`` and ``peak_value``
+    is on one line.
     """
     path = Path(path)
-    text = json.dumps(calibration_to_dict(calibration), indent=1) + "\n"
-    return atomic_write_text(path, text)
+    return atomic_write_text(path, _format_document(calibration_to_dict(calibration)))
+
+
+def _format_document(doc: dict) -> str:
+    """JSON with one line per TX row of the 12 x 16 tables (readable, still plain JSON)."""
+    lines = []
+    for key, value in doc.items():
+        if key in ("range_bin", "peak_value"):
+            rows = ",\n    ".join(json.dumps(row) for row in value)
+            lines.append(f'  "{key}": [\n    {rows}\n  ]')
+        else:
+            lines.append(f"  {json.dumps(key)}: {json.dumps(value)}")
+    return "{\n" + ",\n".join(lines) + "\n}\n"
 
 
 def read_radar_calibration(path: str | PathLike) -> RadarCalibration:

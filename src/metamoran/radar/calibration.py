@@ -375,6 +375,7 @@ def apply_calibration(
     config: RadarConfig,
     *,
     equalize_amplitude: bool = False,
+    out: np.ndarray | None = None,
 ) -> np.ndarray:
     """Correct a frame's per-channel frequency and phase (TI ``calibrationCascade``).
 
@@ -392,6 +393,9 @@ def apply_calibration(
         False (TI's default, ``phaseCalibOnly = 1``): correct the phase only.
         True: also divide out the amplitude mismatch (the full ratio
         ``PeakValMat(ref) / PeakValMat(tx, rx)``).
+    out : ndarray, optional
+        complex64 array of the cube's shape to write the result into; it may be
+        ``cube`` itself (in place, no 25 MB allocation per TI-default frame).
 
     Returns
     -------
@@ -423,7 +427,12 @@ def apply_calibration(
     correction = calibration_correction(
         calibration, config, equalize_amplitude=equalize_amplitude
     )
-    return np.multiply(cube, correction, dtype=np.complex64)
+    if out is None:
+        return np.multiply(cube, correction, dtype=np.complex64)
+    if out.shape != cube.shape or out.dtype != np.complex64:
+        raise ValueError(f"out must be complex64 of shape {cube.shape}, got "
+                         f"{out.dtype} {out.shape}")
+    return np.multiply(cube, correction, out=out)
 
 
 def calibration_correction(
@@ -464,14 +473,31 @@ def calibration_correction(
     ref_tx, ref_rx = calibration.reference
     n_samples_cal = calibration.n_samples or config.n_samples
     bin_offset = _frequency_offset_bins(calibration, config, range_bin, (ref_tx, ref_rx))
-    sample_index = np.arange(config.n_samples, dtype=float)
-    ramp_rad = (-2.0 * np.pi / (calibration.interp * n_samples_cal)) * (
-        bin_offset[..., None] * sample_index
-    )
+    step_rad = (-2.0 * np.pi / (calibration.interp * n_samples_cal)) * bin_offset
     gain = peak_value[ref_tx, ref_rx] / peak_value
     if not equalize_amplitude:
         gain = gain / np.abs(gain)
-    return (np.exp(1j * ramp_rad) * gain[..., None]).astype(np.complex64)
+    return (_phase_ramp(step_rad, config.n_samples) * gain[..., None]).astype(np.complex64)
+
+
+_RAMP_BLOCK = 16
+"""Samples per block of :func:`_phase_ramp`'s two-level product."""
+
+
+def _phase_ramp(step_rad: np.ndarray, n_samples: int) -> np.ndarray:
+    """``exp(1j * step_rad[..., None] * n)`` for n = 0..n_samples-1, complex128.
+
+    Equivalent to the direct exponential (to ~1e-15): with n = B h + l, the ramp is
+    ``exp(j step B h) exp(j step l)``, so only n_samples / B + B exponentials per channel
+    are evaluated instead of n_samples (8x fewer for 256 samples), and the rest is one
+    complex multiply per sample.
+    """
+    block = _RAMP_BLOCK
+    n_blocks = -(-n_samples // block)
+    coarse = np.exp(1j * step_rad[..., None] * (block * np.arange(n_blocks)))
+    fine = np.exp(1j * step_rad[..., None] * np.arange(block))
+    ramp = coarse[..., :, None] * fine[..., None, :]
+    return ramp.reshape(*step_rad.shape, n_blocks * block)[..., :n_samples]
 
 
 def _frequency_offset_bins(

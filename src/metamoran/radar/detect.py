@@ -138,8 +138,14 @@ def detect_targets(
     ``d / lambda`` (:func:`~metamoran.radar.beamforming.fft.ula_sine_axis`). The ULA
     gives ``u_x = sin(az) cos(el)``; elevation comes from a Bartlett scan of ``u_z``
     over all channels after removing the ``u_x`` phase, then
-    ``az = arcsin(u_x / cos(el))``. Angle processing runs only on the CFAR peaks, not
-    on the full cube.
+    ``az = arcsin(u_x / cos(el))``. Before the angle FFT each cell's channels are
+    focused at its range (second-order Fresnel term of the exact TX/RX paths): the
+    0.17 m aperture's far-field distance is ~15 m, and uncorrected near-field phase
+    splits the beam of a close target. The CFAR threshold uses the exact statistics of
+    ``n_tx_active * n_rx`` integrated looks; with ``remove_static`` the zero-Doppler bin
+    and its two neighbours (emptied by the mean removal) neither train nor detect.
+    Angle processing runs only on the CFAR peaks, not on the full cube; the full
+    Doppler cube is never stored (the few cells needed are recomputed by a direct DFT).
 
     References
     ----------

@@ -115,6 +115,15 @@ def _velocity(velocity_mps: object) -> np.ndarray:
     return v
 
 
+def _po_spacing_m(position_m: np.ndarray, wavelength_m: float, *, largest_m: float) -> float:
+    """PO patch / segment size valid at the object's range: a third of the first Fresnel
+    zone sqrt(lambda R / 2), so the phase error inside a patch (x^2 / R) stays below
+    ~0.1 rad, capped at ``largest_m``. Coarser patches at long range keep the coherent
+    sum a valid PO integral with far fewer scatterers."""
+    range_m = max(float(np.linalg.norm(position_m)), 1.0)
+    return float(min(largest_m, np.sqrt(wavelength_m * range_m / 2.0) / 3.0))
+
+
 def _diffuse_on(
     primitives: tuple, *, spacing_m: float, sigma0: float, rng: np.random.Generator
 ) -> ScattererSet:
@@ -178,8 +187,9 @@ def make_car(
     length_m, width_m, height_m : float
         Size (sim-camera's :func:`~metamoran.sim.geometry.car_surfaces` boxes).
     diffuse_spacing_m : float, optional
-        Grid of the diffuse skin scatterers: 0.25 m for a car of interest, 0.4 m for
-        clutter cars (the mean diffuse power does not depend on it, only its speckle).
+        Grid of the diffuse skin scatterers: 0.25 m for a car of interest within 60 m,
+        0.4 m for clutter cars and beyond 60 m (where a 30-60 cm x 1.4 deg cell holds
+        many of them anyway); the mean diffuse power does not depend on it.
     color_rgb : tuple
         Paint colour for the camera.
 
@@ -282,11 +292,12 @@ def make_car(
         normal = sl * heading * np.cos(tilt) - _UP * np.sin(tilt)
         centre = base + heading * sl * (half_l + 0.005) + _UP * 0.5
         pts, nrm, area = _rect_facets(centre, normal, lateral, width_m=0.52, height_m=0.11,
-                                      spacing_m=0.04)
+                                      spacing_m=_po_spacing_m(centre, lam, largest_m=0.1))
         parts.append(facet_scatterers(pts, nrm, area, wavelength_m=lam,
                                       reflectivity=METAL_REFLECTIVITY, roughness_rms_m=3e-4))
 
-    spacing = diffuse_spacing_m or (0.25 if of_interest else 0.4)
+    far = float(np.linalg.norm(base)) > 60.0
+    spacing = diffuse_spacing_m or (0.4 if not of_interest or far else 0.25)
     parts.append(_diffuse_on(primitives, spacing_m=spacing, sigma0=_PAINTED_METAL_SIGMA0,
                              rng=rng))
     scatterers = concat_scatterers(parts).with_velocity(velocity)
@@ -380,7 +391,8 @@ def make_person(
         )
         parts.append(segment.with_velocity(velocity * (factor if walking else 1.0)))
     parts.append(
-        _diffuse_on(primitives, spacing_m=0.1, sigma0=_CLOTHING_SIGMA0, rng=rng)
+        _diffuse_on(primitives, spacing_m=0.1 if np.linalg.norm(base) < 30 else 0.2,
+                    sigma0=_CLOTHING_SIGMA0, rng=rng)
         .with_velocity(velocity)
     )
     return SceneObject(
@@ -424,8 +436,8 @@ def make_stop_sign(
 
     Notes
     -----
-    The face is 0.03 m PO facets (below the 0.09 m Fresnel zone at 4 m), so the
-    coherent sum is the plate's PO integral at any range: very strong within a fraction
+    The face is PO facets of a third of the Fresnel zone (3 cm at 4 m, 10 cm beyond
+    ~60 m), so the coherent sum is the plate's PO integral at any range: very strong within a fraction
     of a degree of normal incidence (near field: a mirror, amplitude ~1/R), edge
     diffraction otherwise. The face's centre is 2.48 m above the ground (MUTCD 2.1 m
     bottom edge), so a radar 1 m above the ground sees it 20 deg off normal in elevation
@@ -436,7 +448,8 @@ def make_stop_sign(
     velocity = _velocity(velocity_mps)
     primitives = geometry.stop_sign_surfaces(base, yaw_rad)
     plate, pole = primitives
-    samples = geometry.surface_points((plate,), 0.03)
+    samples = geometry.surface_points(
+        (plate,), _po_spacing_m(plate.center_m, wavelength_m, largest_m=0.1))
     parts = []
     for side in (1.0, -1.0):
         parts.append(facet_scatterers(
@@ -446,7 +459,8 @@ def make_stop_sign(
         ))
     parts.append(cylinder_scatterers(
         pole.base_center_m, radius_m=pole.radius_m, height_m=pole.height_m,
-        wavelength_m=wavelength_m, segment_m=0.05, reflectivity=METAL_REFLECTIVITY,
+        wavelength_m=wavelength_m, reflectivity=METAL_REFLECTIVITY,
+        segment_m=_po_spacing_m(pole.base_center_m, wavelength_m, largest_m=0.1),
     ))
     bracket = plate.center_m - plate.normal * 0.02
     parts.append(lobe_scatterers(

@@ -61,7 +61,7 @@ __all__ = [
 _TAYLOR_TOLERANCE = 1e-6
 """Relative truncation error allowed in :func:`_sum_tones` (-120 dB of each tone)."""
 
-_MAX_TAYLOR_ARGUMENT_RAD = 1.5
+_MAX_TAYLOR_ARGUMENT_RAD = 0.75
 """Largest phase spread |delta omega| x half block length in :func:`_sum_tones`; longer
 sample blocks are split (the series then needs ~10 terms for 1e-6)."""
 
@@ -187,7 +187,12 @@ def _sum_tones(
     if n_tones == 0:
         return out
     n = np.arange(n_samples, dtype=float)
-    chunk = max(1, int(2_000_000 // max(n_rows, 1)))
+    # scatterers sorted by their channel spread, so each chunk needs as few terms as it can
+    spread_order = np.argsort(omega.max(axis=1) - omega.min(axis=1), kind="stable")
+    amplitude, omega = amplitude[spread_order], omega[spread_order]
+    if chirp_rate is not None:
+        chirp_rate = np.asarray(chirp_rate)[spread_order]
+    chunk = int(np.clip(2_000_000 // max(n_rows, 1), 1, 1024))
     for start in range(0, n_tones, chunk):
         amp = amplitude[start:start + chunk]
         om = omega[start:start + chunk]

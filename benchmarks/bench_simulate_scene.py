@@ -1,0 +1,69 @@
+"""Benchmark of the radar simulator's static fast path (issue 3).
+
+``simulate_scene``: a 5,000-scatterer static scene for the full cascade (12 TX x 16 RX =
+192 channels, 256 samples, 64 loops; TI's default profile), one frame with thermal noise
+and int16 quantisation. Target: <= 2 s on the 2-core development machine. Baseline: the
+literal sum of K x C x N complex exponentials on a 1/16 subset of the channels, scaled
+up by 16 (what the matrix-product Taylor synthesis replaces).
+"""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+
+from metamoran.radar.array import mmwcas_array
+from metamoran.radar.config import PRESETS
+from metamoran.sim.link_budget import DEFAULT_LINK_BUDGET
+from metamoran.sim.radar_signal import _channel_tones, simulate_scene
+from metamoran.sim.scatterers import ScattererSet
+from metamoran.sim.scene import Scene, SceneObject
+
+try:
+    from harness import median_seconds, record
+except ImportError:  # run as a module from the repository root
+    from benchmarks.harness import median_seconds, record
+
+N_SCATTERERS = 5000
+TARGET_S = 2.0
+
+
+def _scene(rng: np.random.Generator) -> Scene:
+    positions = np.column_stack([
+        rng.uniform(-20, 20, N_SCATTERERS), rng.uniform(2, 14, N_SCATTERERS),
+        rng.uniform(-1, 3, N_SCATTERERS)])
+    amplitude = np.sqrt(10 ** rng.uniform(-3, 1, N_SCATTERERS)) * np.exp(
+        2j * np.pi * rng.uniform(size=N_SCATTERERS))
+    clutter = SceneObject(1, "building", scatterers=ScattererSet(positions, amplitude))
+    return Scene(objects=(clutter,))
+
+
+def _literal_subset_s(scene: Scene, config, array) -> float:
+    """Seconds of the literal exponential sum over 12 of the 192 channels, x 16."""
+    s = scene.objects[0].scatterers
+    start = time.perf_counter()
+    amplitude, omega, _ = _channel_tones(
+        s.positions_m, s.velocities_mps, s.sqrt_rcs_m, array.tx_positions_m[:3],
+        array.rx_positions_m[:4], config=config, budget=DEFAULT_LINK_BUDGET,
+        delay_offset_s=np.zeros((3, 4)), gain=np.ones((3, 4)))
+    n = np.arange(config.n_samples)
+    amplitude = amplitude.reshape(len(s), -1).astype(np.complex64)
+    omega = omega.reshape(len(s), -1)
+    for c in range(amplitude.shape[1]):
+        _ = amplitude[:, c] @ np.exp(1j * np.outer(omega[:, c], n)).astype(np.complex64)
+    return (time.perf_counter() - start) * 16
+
+
+def run() -> list[dict]:
+    config = PRESETS["ti-default"]
+    array = mmwcas_array()
+    scene = _scene(np.random.default_rng(0))
+    median_s = median_seconds(
+        lambda: simulate_scene(scene, config=config, array=array, n_frames=1, seed=1,
+                               occlusion_loss_db=0.0), repeat=5)
+    baseline_s = _literal_subset_s(scene, config, array)
+    return [record("simulate_scene", median_s, baseline="literal exp sum (extrapolated)",
+                   baseline_median_s=baseline_s, target_s=TARGET_S,
+                   n_scatterers=N_SCATTERERS, channels=192, samples=config.n_samples,
+                   loops=config.n_loops, meets_target=bool(median_s <= TARGET_S))]

@@ -1,0 +1,86 @@
+"""``metamoran run``: the Metamoran pipeline on one capture bundle."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import click
+
+
+@click.command("run")
+@click.argument("capture", type=click.Path(exists=True, file_okay=False, path_type=Path))
+@click.option("--out", "out_dir", required=True, type=click.Path(path_type=Path),
+              help="Output directory (result.json and figures), written atomically.")
+@click.option("--objects", "object_ids", default=None,
+              help="Comma-separated instance ids to range (default: every car, person "
+                   "and stop sign; other cars/persons are then clutter).")
+@click.option("--coherent/--non-coherent", default=False, show_default=True,
+              help="Matched-filter combination across contour points.")
+@click.option("--no-clutter", is_flag=True, help="Skip clutter cancellation (Sec. 4.2).")
+@click.option("--no-weak-bounds", is_flag=True,
+              help="Skip the in-span received-strength bounds (Sec. 4.3).")
+@click.option("--weak-bounds", "weak_bounds_path", default=None,
+              type=click.Path(exists=True, dir_okay=False, path_type=Path),
+              help="Bounds table (default: the shipped weak_reflection_bounds.json).")
+@click.option("--segmenter", "segmenter_dir", default=None,
+              type=click.Path(exists=True, file_okay=False, path_type=Path),
+              help="Local segmentation model, used when the capture has no segmentation.")
+@click.option("--depth-model", "depth_dir", default=None,
+              type=click.Path(exists=True, file_okay=False, path_type=Path),
+              help="Local monocular depth model, used when the capture has no mono_depth.")
+@click.option("--no-figures", is_flag=True, help="Write result.json only.")
+def command(capture: Path, out_dir: Path, object_ids: str | None, coherent: bool,
+            no_clutter: bool, no_weak_bounds: bool, weak_bounds_path: Path | None,
+            segmenter_dir: Path | None, depth_dir: Path | None, no_figures: bool) -> None:
+    """Range and image the objects of interest of CAPTURE; write OUT/result.json.
+
+    Progress goes to stderr; the result follows CAPTURE_FORMAT.md ("Result file").
+    """
+    from ..errors import InputError
+    from ..fusion.figures import write_figures
+    from ..fusion.pipeline import PipelineOptions, run_pipeline
+    from ..fusion.result import write_result
+    from ..fusion.weak import load_bounds
+    from ..io.atomic import atomic_directory
+    from ..io.capture import load_capture
+
+    def progress(message: str) -> None:
+        click.echo(f"metamoran run: {message}", err=True)
+
+    ids = None
+    if object_ids:
+        try:
+            ids = tuple(int(v) for v in object_ids.split(",") if v.strip())
+        except ValueError:
+            raise InputError(None, "--objects", expected="comma-separated integers",
+                             found=object_ids) from None
+    loaded = load_capture(capture)
+    if loaded.segmentation is None and segmenter_dir is not None:
+        from ..vision.capture import segment_capture
+        from ..vision.registry import load_segmenter
+
+        progress("segmenting the camera image")
+        segment_capture(capture, load_segmenter(segmenter_dir))
+        loaded = load_capture(capture)
+    if loaded.mono_depth_m is None and depth_dir is not None:
+        from ..vision.capture import estimate_capture_depth
+        from ..vision.registry import load_depth_estimator
+
+        progress("estimating monocular depth")
+        estimate_capture_depth(capture, load_depth_estimator(depth_dir))
+        loaded = load_capture(capture)
+    options = PipelineOptions(
+        object_ids=ids, coherent=coherent, cancel_clutter=not no_clutter,
+        use_weak_bounds=not no_weak_bounds,
+        weak_bounds=load_bounds(weak_bounds_path) if weak_bounds_path else None,
+    )
+    result = run_pipeline(loaded, options=options, progress=progress)
+    with atomic_directory(out_dir) as tmp:
+        write_result(tmp / "result.json", result)
+        if not no_figures:
+            progress("figures")
+            write_figures(tmp, loaded, result)
+    for obj in result.objects:
+        depth = f"{obj.depth_m:.2f} m" if obj.depth_m is not None else "-"
+        click.echo(f"{obj.id} {obj.label}: {obj.status} {depth}")
+    click.echo(f"{out_dir / 'result.json'} ({result.timing_s.get('total', 0):.1f} s)")

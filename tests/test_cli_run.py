@@ -1,0 +1,60 @@
+"""``metamoran run``: result.json exactly per CAPTURE_FORMAT, figures, one-line errors."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+
+from fixtures.fusion_scenes import SceneSpec, fixture_config, make_scene, person_box, write_scene
+from metamoran.cli.main import main
+from metamoran.io.capture import load_schema
+
+
+@pytest.fixture(scope="module")
+def bundle(tmp_path_factory):
+    spec = SceneSpec("cli", (person_box(1, 12.0, -3.0),), mono_scale=1.2, seed=9)
+    capture = make_scene(spec, config=fixture_config(n_samples=256))
+    return write_scene(capture, tmp_path_factory.mktemp("cap") / "bundle"), capture
+
+
+@pytest.mark.slow
+def test_run_writes_contract_result_and_figures(bundle, tmp_path, capsys):
+    path, capture = bundle
+    out = tmp_path / "run"
+    assert main(["run", str(path), "--out", str(out), "--no-weak-bounds"]) == 0
+    doc = json.loads((out / "result.json").read_text())
+    import jsonschema
+
+    jsonschema.validate(doc, load_schema("result"))
+    assert doc["format"] == "metamoran.result" and doc["version"] == 1
+    assert doc["mode"] == "fusion" and isinstance(doc["moving"], list)
+    (obj,) = doc["objects"]
+    assert set(obj) >= {"id", "label", "status", "depth_m", "azimuth_deg", "confidence",
+                        "depth_image", "baselines"}
+    assert obj["status"] == "ok" and obj["label"] == "person"
+    assert abs(obj["depth_m"] - capture.truth[0].depth_m) < 0.3
+    assert set(obj["baselines"]) == {"naive_fusion_depth_m", "monocular_depth_m"}
+    points = np.array(obj["depth_image"]["points_m"])
+    assert points.shape[1] == 3 and len(points) > 10
+    assert doc["timing_s"]["total"] > 0
+    for name in ("heatmap.png", "matched_filter.png", "depth_image.png", "labels.png"):
+        assert (out / name).stat().st_size > 1000
+    assert "metamoran run:" in capsys.readouterr().err  # progress on stderr
+
+
+def test_malformed_capture_is_one_line_error(tmp_path, capsys):
+    bad = tmp_path / "bad"
+    bad.mkdir()
+    (bad / "capture.json").write_text("{not json")
+    assert main(["run", str(bad), "--out", str(tmp_path / "out")]) == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and "capture.json" in err
+    assert not (tmp_path / "out").exists()
+
+
+def test_bad_objects_option(bundle, tmp_path, capsys):
+    path, _ = bundle
+    assert main(["run", str(path), "--out", str(tmp_path / "o"), "--objects", "x"]) == 2
+    assert "--objects" in capsys.readouterr().err

@@ -1,0 +1,69 @@
+"""End to end on the independent box scenes (tests/fixtures/fusion_scenes.py)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from fixtures.fusion_scenes import (
+    Box,
+    SceneSpec,
+    car_box,
+    clutter_boxes,
+    fixture_config,
+    make_scene,
+    person_box,
+)
+from metamoran.fusion.imaging import modified_hausdorff_m
+from metamoran.fusion.pipeline import PipelineOptions, run_pipeline
+from metamoran.fusion.suite import object_lidar_points
+
+CONFIG = fixture_config(n_samples=256)  # 23 cm bins to 59.5 m: fast
+OPTIONS = PipelineOptions(use_weak_bounds=False)
+
+
+@pytest.fixture(scope="module")
+def car_scene():
+    spec = SceneSpec("car", (car_box(1, 24.0, -6.0),) + clutter_boxes(5), mono_scale=1.25,
+                     seed=11)
+    return make_scene(spec, config=CONFIG)
+
+
+@pytest.mark.slow
+def test_car_in_clutter_ranged_and_imaged(car_scene):
+    result = run_pipeline(car_scene, options=OPTIONS)
+    (obj,) = [o for o in result.objects if o.id == 1]
+    truth = car_scene.truth[0].depth_m
+    assert obj.status == "ok"
+    assert abs(obj.depth_m - truth) < 0.3
+    assert abs(obj.monocular_depth_m - truth) > 3.0  # the 25 % monocular scale error
+    lidar = object_lidar_points(car_scene, 1)
+    assert modified_hausdorff_m(obj.points_m, lidar) < 0.8
+    assert set(result.timing_s) >= {"radar", "clutter", "objects", "total"}
+    assert 0.0 <= obj.confidence <= 1.0
+
+
+@pytest.mark.slow
+def test_person_behind_cart_takes_the_farther_peak():
+    person = person_box(1, 14.0, 4.0)
+    lo, hi = np.array(person.low_m), np.array(person.high_m)
+    cart = Box(50, "cart", (lo[0] - 0.4, lo[1] - 1.6, -1.0), (hi[0] + 0.4, lo[1] - 0.8, -0.1),
+               3.0, False, 30)
+    spec = SceneSpec("plos", (person, cart), mono_scale=0.8, seed=4, extras={"los": False})
+    capture = make_scene(spec, config=CONFIG)
+    (obj,) = run_pipeline(capture, options=OPTIONS).objects
+    assert obj.status == "ok"
+    assert abs(obj.depth_m - capture.truth[0].depth_m) < 0.3
+    assert any("occluder" in note or "truncated" in note for note in obj.notes)
+
+
+def test_out_of_fov_and_not_found():
+    faint = Box(1, "person", (-0.25, 30.0, -1.0), (0.25, 30.3, 0.75), -90.0, True, 5)
+    capture = make_scene(SceneSpec("faint", (faint,), seed=2), config=CONFIG)
+    (obj,) = run_pipeline(capture, options=OPTIONS).objects
+    assert obj.status == "not_found" and obj.depth_m is None
+    side = person_box(1, 20.0, 15.0)
+    capture = make_scene(SceneSpec("side", (side,), seed=3), config=CONFIG)
+    narrow = PipelineOptions(use_weak_bounds=False, fov_deg=5.0)
+    (obj,) = run_pipeline(capture, options=narrow).objects
+    assert obj.status == "out_of_fov" and obj.depth_m is None

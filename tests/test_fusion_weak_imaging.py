@@ -1,0 +1,68 @@
+"""Weak-reflection bounds (fit, file round trip), imaging outliers, Hausdorff, occlusion."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from metamoran.fusion.imaging import modified_hausdorff_m, reject_outliers
+from metamoran.fusion.occlusion import OcclusionAssessment, assess_occlusion, choose_peak
+from metamoran.fusion.weak import fit_bounds, load_bounds, write_bounds
+from metamoran.types import Instance
+
+
+def test_fit_bounds_is_an_upper_bound_with_the_right_slope(tmp_path):
+    rng = np.random.default_rng(0)
+    ranges = rng.uniform(3, 60, 200)
+    level_db = 40 - 40 * np.log10(ranges) + rng.normal(0, 2, ranges.size)  # 1/R^2 amplitude
+    samples = [("car", r, 10 ** (v / 20)) for r, v in zip(ranges, level_db, strict=True)]
+    bounds = fit_bounds(samples, quantile=0.99, margin_db=3.0, source="test")
+    car = bounds.for_label("car")
+    assert abs(car.slope_db_per_decade - 40) < 2
+    assert np.mean(10 ** (level_db / 20) <= car.magnitude(ranges)) > 0.99
+    path = write_bounds(tmp_path / "bounds.json", bounds)
+    again = load_bounds(path)
+    assert again.classes["car"] == car and again.source == "test"
+
+
+def test_shipped_bounds_load():
+    bounds = load_bounds()
+    assert set(bounds.classes) >= {"car", "person", "stop sign"}
+    assert all(b.n_samples >= 3 for b in bounds.classes.values())
+
+
+def test_modified_hausdorff_known_value():
+    a = np.array([[0.0, 10, 0], [1, 10, 0], [2, 10, 0]])
+    b = a + [0, 0.5, 0]
+    b = np.vstack([b, [[50.0, 50, 0]]])  # one far outlier: the median ignores it
+    assert abs(modified_hausdorff_m(a, b) - 0.5) < 1e-9
+
+
+def test_reject_outliers_drops_sparse_edge_bins_and_off_contour_points():
+    rng = np.random.default_rng(0)
+    azimuth = rng.uniform(-0.05, 0.05, 4000)
+    ranges = 20 + 0.05 * rng.standard_normal(azimuth.size)
+    ranges[:100] = 27.0  # smeared background points inside the object
+    points = np.column_stack([ranges * np.sin(azimuth), ranges * np.cos(azimuth),
+                              np.zeros_like(azimuth)])
+    edge = np.array([[20 * np.sin(0.09), 20 * np.cos(0.09), 0.0]])  # a lone edge bin
+    kept = reject_outliers(np.vstack([points, edge]), depth_m=19.95, extent_m=5.0)
+    kept_ranges = np.linalg.norm(kept, axis=1)
+    assert kept_ranges.max() < 21 and len(kept) > 3500
+    assert not np.any(np.isclose(kept, edge).all(axis=1))
+
+
+def test_occlusion_rule_takes_the_peak_behind_an_unknown_occluder():
+    mask = np.zeros((100, 100), bool)
+    mask[20:60, 40:60] = True
+    cart = np.zeros_like(mask)
+    cart[60:80, 30:70] = True
+    depth = np.where(cart, 10.0, 14.0)
+    target = Instance(1, "person", 0.9, mask)
+    assessment = assess_occlusion(target, (target, Instance(2, "cart", 0.9, cart)), depth)
+    assert assessment.truncated and assessment.unknown_occluders == (2,)
+    d = np.linspace(5, 20, 301)
+    power = np.exp(-((d - 10.0) / 0.2) ** 2) + 0.3 * np.exp(-((d - 14.0) / 0.2) ** 2)
+    depth_m, _ = choose_peak(d, power, assessment, occluder_depth_m=10.0)
+    assert abs(depth_m - 14.0) < 0.06
+    depth_m, _ = choose_peak(d, power, OcclusionAssessment(False))
+    assert abs(depth_m - 10.0) < 0.06
