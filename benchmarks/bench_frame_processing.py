@@ -109,6 +109,16 @@ def _median_cpu_seconds(fn, *, repeat: int = 21, warmup: int = 1) -> float:
     return statistics.median(samples)
 
 
+def _min_wall_seconds(fn, *, repeat: int) -> float:
+    """Fastest of ``repeat`` wall-clock runs: the least disturbed by other users."""
+    samples = []
+    for _ in range(repeat):
+        start = time.perf_counter()
+        fn()
+        samples.append(time.perf_counter() - start)
+    return min(samples)
+
+
 def run() -> list[dict]:
     config = PRESETS["ti-default"]
     array = mmwcas_array()
@@ -134,6 +144,7 @@ def run() -> list[dict]:
             if abs(a.range_m - b.range_m) > 1e-3 or abs(a.azimuth_rad - b.azimuth_rad) > 1e-4:
                 raise RuntimeError(f"fast {a} differs from baseline {b}")
         fast_s = median_seconds(fast, repeat=21, warmup=3)
+        best_s = _min_wall_seconds(fast, repeat=21)
         read_s = median_seconds(read_only, repeat=21, warmup=1)
         cube = read_only()
         detect_s = median_seconds(lambda: detect_targets(cube, config, array),
@@ -152,7 +163,8 @@ def run() -> list[dict]:
             "frame_processing", fast_s,
             baseline="per-channel Python loop, numpy.fft complex128 (same CFAR/angle stage)",
             baseline_median_s=baseline_s, target_median_s=TARGET_MEDIAN_S,
-            met_target=bool(fast_s <= TARGET_MEDIAN_S), read_frame_median_s=read_s,
+            met_target=bool(fast_s <= TARGET_MEDIAN_S), min_s=best_s,
+            read_frame_median_s=read_s,
             detect_median_s=detect_s, all_cores_median_s=threaded_s,
             cpu_single_thread_median_s=cpu_single_thread_s,
             load_average_1min=os.getloadavg()[0], cpu_count=os.cpu_count(),

@@ -59,11 +59,17 @@ def run() -> list[dict]:
     config = PRESETS["ti-default"]
     array = mmwcas_array()
     scene = _scene(np.random.default_rng(0))
-    median_s = median_seconds(
-        lambda: simulate_scene(scene, config=config, array=array, n_frames=1, seed=1,
-                               occlusion_loss_db=0.0), repeat=5)
+    def once():
+        return simulate_scene(scene, config=config, array=array, n_frames=1, seed=1,
+                              occlusion_loss_db=0.0)
+
+    median_s = median_seconds(once, repeat=5)
+    cpu_start = time.process_time()
+    once()
+    cpu_s = time.process_time() - cpu_start  # all threads; robust to a loaded machine
     baseline_s = _literal_subset_s(scene, config, array)
     return [record("simulate_scene", median_s, baseline="literal exp sum (extrapolated)",
                    baseline_median_s=baseline_s, target_s=TARGET_S,
                    n_scatterers=N_SCATTERERS, channels=192, samples=config.n_samples,
-                   loops=config.n_loops, meets_target=bool(median_s <= TARGET_S))]
+                   loops=config.n_loops, cpu_s=cpu_s,
+                   meets_target=bool(median_s <= TARGET_S))]

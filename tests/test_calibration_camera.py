@@ -153,6 +153,7 @@ def test_board_not_found_names_the_image(tmp_path, board_views):
     blank = np.full((HEIGHT, WIDTH), 128, np.uint8)
     with pytest.raises(InputError, match=r"image\[2\]: checkerboard"):
         calibrate_camera([images[0], images[1], blank], board_size=BOARD, square_m=SQUARE_M)
+    # files: the bad one first, so that no good view is searched before it fails
     path = tmp_path / "blank.png"
     cv2.imwrite(str(path), blank)
     good = []
@@ -160,11 +161,11 @@ def test_board_not_found_names_the_image(tmp_path, board_views):
         good.append(tmp_path / f"view{i}.png")
         cv2.imwrite(str(good[-1]), images[i])
     with pytest.raises(InputError, match=f"{path}: checkerboard"):
-        calibrate_camera([*good, path], board_size=BOARD, square_m=SQUARE_M)
+        calibrate_camera([path, *good], board_size=BOARD, square_m=SQUARE_M)
     broken = tmp_path / "broken.png"
     broken.write_bytes(b"\x89PNG not really")
     with pytest.raises(InputError, match=f"{broken}: image"):
-        calibrate_camera([*good, broken], board_size=BOARD, square_m=SQUARE_M)
+        calibrate_camera([broken, *good], board_size=BOARD, square_m=SQUARE_M)
 
 
 def test_bad_arguments(board_views):

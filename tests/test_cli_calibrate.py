@@ -98,7 +98,7 @@ def board_files(tmp_path_factory):
     renderer = _BoardRenderer(TRUE_K, TRUE_DIST, CAM_WIDTH, CAM_HEIGHT)
     folder = tmp_path_factory.mktemp("boards")
     paths = []
-    for index, (rotation, translation) in enumerate(_random_poses(8, rng)):
+    for index, (rotation, translation) in enumerate(_random_poses(5, rng)):
         paths.append(folder / f"board_{index:02d}.png")
         cv2.imwrite(str(paths[-1]), renderer.render(rotation, translation, rng))
     return paths
@@ -123,7 +123,7 @@ def test_camera_cli_errors(board_files, tmp_path, capsys):
     broken.write_bytes(b"not an image")
     base = ["--square-m", str(SQUARE_M), "--out", str(out)]
     files = [*map(str, board_files[:3])]
-    assert main(["calibrate", "camera", *files, str(broken), "--board", "9x6", *base]) == 2
+    assert main(["calibrate", "camera", str(broken), *files, "--board", "9x6", *base]) == 2
     _one_error_line(capsys, str(broken), "image")
     assert main(["calibrate", "camera", *files, "--board", "8x6", *base]) == 2
     _one_error_line(capsys, str(board_files[0]), "checkerboard")

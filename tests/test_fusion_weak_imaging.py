@@ -15,10 +15,14 @@ def test_fit_bounds_is_an_upper_bound_with_the_right_slope(tmp_path):
     ranges = rng.uniform(3, 60, 200)
     level_db = 40 - 40 * np.log10(ranges) + rng.normal(0, 2, ranges.size)  # 1/R^2 amplitude
     samples = [("car", r, 10 ** (v / 20)) for r, v in zip(ranges, level_db, strict=True)]
-    bounds = fit_bounds(samples, quantile=0.99, margin_db=3.0, source="test")
+    bounds = fit_bounds(samples, quantile=0.99, margin_db=3.0, source="test",
+                        slope_db_per_decade=None)
     car = bounds.for_label("car")
     assert abs(car.slope_db_per_decade - 40) < 2
     assert np.mean(10 ** (level_db / 20) <= car.magnitude(ranges)) > 0.99
+    fixed = fit_bounds(samples, source="test").for_label("car")
+    assert fixed.slope_db_per_decade == 40.0
+    assert np.all(10 ** (level_db / 20) <= fixed.magnitude(ranges))
     path = write_bounds(tmp_path / "bounds.json", bounds)
     again = load_bounds(path)
     assert again.classes["car"] == car and again.source == "test"
@@ -62,7 +66,7 @@ def test_occlusion_rule_takes_the_peak_behind_an_unknown_occluder():
     assert assessment.truncated and assessment.unknown_occluders == (2,)
     d = np.linspace(5, 20, 301)
     power = np.exp(-((d - 10.0) / 0.2) ** 2) + 0.3 * np.exp(-((d - 14.0) / 0.2) ** 2)
-    depth_m, _ = choose_peak(d, power, assessment, occluder_depth_m=10.0)
+    depth_m, _ = choose_peak(d, power, assessment, occluder_depth_m=10.2)  # far edge
     assert abs(depth_m - 14.0) < 0.06
     depth_m, _ = choose_peak(d, power, OcclusionAssessment(False))
     assert abs(depth_m - 10.0) < 0.06

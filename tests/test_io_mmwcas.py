@@ -265,23 +265,18 @@ def test_data_size_not_a_multiple_of_frame_size(capture_dir):
         open_mmwcas(capture_dir, config=wrong)
 
 
-def test_idx_header_num_idx_disagrees_with_data_file(capture_dir):
-    path = capture_dir / "slave3_0000_idx.bin"
+@pytest.mark.parametrize(("name", "field", "value", "message"), [
+    ("slave3_0000_idx.bin", slice(12, 16), 2,
+     r"slave3_0000_idx\.bin: idx header numIdx \(expected 3 frames .*found 2\)"),
+    ("master_0000_idx.bin", slice(16, 24), 1234,
+     r"master_0000_idx\.bin: idx header dataFileSize \(expected \d+ bytes .*found 1234 bytes\)"),
+], ids=["numIdx", "dataFileSize"])
+def test_idx_header_disagrees_with_data_file(capture_dir, name, field, value, message):
+    path = capture_dir / name
     raw = bytearray(path.read_bytes())
-    raw[12:16] = (2).to_bytes(4, "little")
+    raw[field] = value.to_bytes(field.stop - field.start, "little")
     path.write_bytes(bytes(raw))
-    with pytest.raises(InputError, match=r"slave3_0000_idx\.bin: idx header numIdx "
-                                         r"\(expected 3 frames .*found 2\)"):
-        open_mmwcas(capture_dir)
-
-
-def test_idx_header_data_file_size_disagrees_with_data_file(capture_dir):
-    path = capture_dir / "master_0000_idx.bin"
-    raw = bytearray(path.read_bytes())
-    raw[16:24] = (1234).to_bytes(8, "little")
-    path.write_bytes(bytes(raw))
-    with pytest.raises(InputError, match=r"master_0000_idx\.bin: idx header dataFileSize "
-                                         r"\(expected \d+ bytes .*found 1234 bytes\)"):
+    with pytest.raises(InputError, match=message):
         open_mmwcas(capture_dir)
 
 

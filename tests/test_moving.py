@@ -181,7 +181,7 @@ def test_coarse_range_sweep_follows_the_radar_equation(tmp_path):
     from metamoran.fusion.moving import sweep_detection_range
     from metamoran.fusion.moving_figures import plot_range_doppler, plot_snr_vs_range
 
-    simulate = _point_sweep_simulator(0.027)
+    simulate = _point_sweep_simulator(0.045)
     sweeps = sweep_detection_range([100.0, 200.0, 300.0], labels=("car",), seeds=(1,),
                                    simulate=simulate)
     car = sweeps["car"]

@@ -60,7 +60,7 @@ def test_range_fft_puts_target_at_positive_bin_of_its_range():
 def test_static_clutter_removal_keeps_only_moving_targets():
     static = PointTarget((0.0, 5.0, 0.0), 0.0, 10.0)
     moving = PointTarget((0.0, 9.0, 0.0), 0.8, 1.0)
-    cube = point_target_cube(CONFIG, ARRAY, [static, moving])
+    cube = point_target_cube(SMALL, ARRAY, [static, moving])
     spectrum = range_fft(remove_static_clutter(cube))
     profile = np.abs(spectrum[:, 4, 0]) ** 2
     bin_static = int(round(5.0 / CONFIG.range_resolution_m))

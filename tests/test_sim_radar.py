@@ -20,6 +20,7 @@ from metamoran.sim.radar_signal import (
     ChannelMismatch,
     _sum_tones,
     radar_occlusion_factor,
+    random_channel_mismatch,
     simulate_frames,
 )
 from metamoran.sim.scatterers import (
@@ -199,3 +200,36 @@ def test_occlusion_attenuates_not_deletes():
     assert 20 * np.log10(factor[0]) == pytest.approx(-20.0, abs=0.01)
     assert 20 * np.log10(factor[1]) == pytest.approx(-8.0, abs=0.01)
     assert factor[2] == 1.0
+
+
+def test_ti_calibration_removes_the_simulated_channel_mismatch():
+    """Mismatch as the cascade has it, removed by TI's corner-reflector procedure
+    (radar/calibration.py): the beamformed peak of a second target comes back."""
+    from metamoran.radar.calibration import apply_calibration, estimate_calibration
+    from metamoran.sim.scatterers import lobe_scatterers
+
+    config = PRESETS["ti-default"]
+    mismatch = random_channel_mismatch(np.random.default_rng(5))
+    corner = lobe_scatterers(np.array([[0.0, 5.0, 0.0]]), np.zeros((1, 3)),
+                             peak_rcs_m2=10.0, exponent=0.0)
+    reference = simulate_frames(corner, config=config, n_frames=1, mismatch=mismatch,
+                                rng=np.random.default_rng(6))[0]
+    calibration = estimate_calibration(reference, config)
+    target = ScattererSet(np.array([[8.0 * np.sin(0.2), 8.0 * np.cos(0.2), 0.0]]),
+                          np.array([1.0 + 0j]))
+    tx, rx = ARRAY.azimuth_ula()
+
+    def peak(cube):
+        chirp = cube.mean(axis=0)[tx, rx]
+        image = np.abs(np.fft.fft(np.fft.fft(chirp, axis=-1), n=256, axis=0))
+        return image.max(), np.unravel_index(np.argmax(image), image.shape)
+
+    ideal = simulate_frames(target, config=config, n_frames=1, noise=False,
+                            quantize=False)[0]
+    raw = simulate_frames(target, config=config, n_frames=1, noise=False, quantize=False,
+                          mismatch=mismatch)[0]
+    fixed = apply_calibration(raw, calibration, config)
+    (p_ideal, at_ideal), (p_raw, _), (p_fixed, at_fixed) = peak(ideal), peak(raw), peak(fixed)
+    assert p_raw < 0.5 * p_ideal
+    assert p_fixed > 0.8 * p_ideal
+    assert abs(at_fixed[0] - at_ideal[0]) <= 1 and abs(at_fixed[1] - at_ideal[1]) <= 1

@@ -88,7 +88,7 @@ def test_car_peak_falls_like_the_paper_from_10_to_50_m():
     assert 16.7 / 2 <= median <= 16.7 * 2
 
 
-@pytest.mark.xfail(strict=True, reason="person falls ~10x (paper 63x): a -4 dBsm body of "
+@pytest.mark.xfail(strict=True, reason="person falls ~24x (paper 63x): a -4 dBsm body of "
                    "specular segments cannot fall faster than a point's 25x; see notes")
 def test_person_peak_falls_like_the_paper_from_10_to_50_m():
     median, ratios = _falloff("person", _random_yaws("person"))
@@ -96,7 +96,7 @@ def test_person_peak_falls_like_the_paper_from_10_to_50_m():
     assert 63 / 2 <= median <= 63 * 2
 
 
-@pytest.mark.xfail(strict=True, reason="sign off face-on falls ~11x (paper 4.4x); only an "
+@pytest.mark.xfail(strict=True, reason="sign off face-on falls ~13x (paper 4.4x); only an "
                    "exactly face-on sign falls ~5x (near-field mirror); see notes")
 def test_sign_peak_falls_like_the_paper_from_10_to_50_m():
     median, ratios = _falloff("stop sign", _random_yaws("stop sign"))
@@ -168,9 +168,7 @@ def _moving_peak_power(scene):
                           quantize=False)[0]
     ranges = _range_of_bins(config, config.n_samples)
     near = np.flatnonzero(np.abs(ranges - truth.depth_m - 0.3) < 4.0)
-    x = cube[..., near[0]:near[-1] + 1]
     spectrum = np.fft.fft(cube * np.hanning(config.n_samples), axis=-1)[..., near]
-    del x
     doppler = np.fft.fft(spectrum * np.hanning(config.n_loops)[:, None, None, None], axis=0)
     slots = np.empty(len(config.tx_order), int)
     slots[list(config.tx_order)] = np.arange(len(config.tx_order))
@@ -260,7 +258,7 @@ def test_static_car_stays_detectable_to_90_m_in_clutter():
     assert fraction >= 0.5
 
 
-@pytest.mark.xfail(strict=True, reason="static person/sign at 70 m still stand 14-26 dB "
+@pytest.mark.xfail(strict=True, reason="static person/sign at 70 m still stand 17-36 dB "
                    "above the OS-CFAR reference level (paper: lost by ~60 m); the sites' "
                    "homogeneous clutter is far below a -4 dBsm target; see notes")
 @pytest.mark.parametrize("label", ["person", "stop sign"])

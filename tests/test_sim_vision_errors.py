@@ -16,6 +16,8 @@ Tolerances (fixed before looking at results):
 
 from __future__ import annotations
 
+import json
+
 import numpy as np
 import pytest
 
@@ -54,6 +56,19 @@ def test_stored_model_is_the_fit():
     assert model.sigma_log == pytest.approx(refit.sigma_log, rel=1e-6)
     assert report["achieved"]["median_error_m"] == pytest.approx(6.5, abs=0.01)
     assert report["achieved"]["error_at_60_m"] == pytest.approx(19.5, abs=0.01)
+
+
+def test_model_file_round_trip_and_bad_files(tmp_path):
+    model = ve.load_mono_depth_error_model()
+    path = ve.write_mono_depth_error_model(tmp_path / "model.json", model, {"note": "test"})
+    assert ve.load_mono_depth_error_model(path) == model
+    assert json.loads(path.read_text())["note"] == "test"
+    with pytest.raises(InputError, match=r"missing\.json: monocular depth error model "
+                                         r"\(expected a file, found missing\)"):
+        ve.load_mono_depth_error_model(tmp_path / "missing.json")
+    path.write_text("[1, 2]")
+    with pytest.raises(InputError, match=r"model\.json: document \(expected object"):
+        ve.load_mono_depth_error_model(path)
 
 
 def test_median_error_over_paper_suite():

@@ -84,6 +84,21 @@ def test_estimate_capture_depth_writes_float32_and_respects_manifest_name(tmp_pa
     assert json.loads((root / "capture.json").read_text()) == manifest
 
 
+def test_bad_output_name_fails_before_the_model_runs(tmp_path):
+    class _MustNotRun(DepthEstimator):
+        name = "must-not-run"
+
+        def estimate(self, image_rgb):
+            raise AssertionError("estimator ran although the output name is bad")
+
+    root, _, manifest = _capture(tmp_path, extra={"mono_depth": "mono.png"})
+    with pytest.raises(InputError, match=r"capture\.json: mono_depth \(expected a \.npy file"
+                                         r" name, found mono\.png\)"):
+        estimate_capture_depth(root, _MustNotRun())
+    assert json.loads((root / "capture.json").read_text()) == manifest
+    assert not (root / "mono.png").exists()
+
+
 def test_capture_errors(tmp_path):
     root, _, manifest = _capture(tmp_path)
     manifest["camera"]["width"] = 17

@@ -15,7 +15,6 @@ lenses", Photogrammetric Engineering 32(3), 1966 (the distortion model).
 
 from __future__ import annotations
 
-import json
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
@@ -27,6 +26,7 @@ import numpy as np
 
 from ..errors import InputError
 from ..io.atomic import atomic_write_json
+from ..io.json_fields import float_array, read_json_object
 from ..types import CameraModel
 
 __all__ = [
@@ -281,19 +281,12 @@ def read_camera_json(path: str | PathLike) -> CameraCalibration:
         Missing file, invalid JSON, or a key of the wrong shape or value.
     """
     path = Path(path)
-    try:
-        doc = json.loads(path.read_text())
-    except FileNotFoundError:
-        raise InputError(path, "camera intrinsics", expected="a file", found="missing") from None
-    except (json.JSONDecodeError, UnicodeDecodeError) as exc:
-        raise InputError(path, "JSON", expected="valid JSON", found=str(exc)) from None
-    if not isinstance(doc, dict):
-        raise InputError(path, "document", expected="object", found=type(doc).__name__)
-    K = _float_array(doc, path, "K", (3, 3))
+    doc = read_json_object(path, "camera intrinsics")
+    K = float_array(doc, path, "K", (3, 3))
     if K[0, 0] <= 0 or K[1, 1] <= 0 or not np.allclose(K[2], [0, 0, 1]) or K[1, 0] != 0:
         raise InputError(path, "K", expected="[[fx,s,cx],[0,fy,cy],[0,0,1]], fx, fy > 0",
                          found=K.tolist())
-    dist = _float_array(doc, path, "dist", None)
+    dist = float_array(doc, path, "dist", None)
     if dist.ndim != 1 or dist.size not in (4, 5):
         raise InputError(path, "dist", expected="[k1, k2, p1, p2(, k3)]", found=dist.tolist())
     dist = np.concatenate([dist, np.zeros(5 - dist.size)])
@@ -308,18 +301,6 @@ def read_camera_json(path: str | PathLike) -> CameraCalibration:
         raise InputError(path, "rms_px", expected="number or null", found=rms)
     return CameraCalibration(K=K, dist=dist, width=sizes[0], height=sizes[1],
                              rms_px=math.nan if rms is None else float(rms))
-
-
-def _float_array(doc: dict, path: Path, key: str, shape: tuple | None) -> np.ndarray:
-    if key not in doc:
-        raise InputError(path, key, expected="present", found="missing")
-    try:
-        value = np.array(doc[key], dtype=float)
-    except (TypeError, ValueError):
-        raise InputError(path, key, expected="numbers", found=doc[key]) from None
-    if (shape is not None and value.shape != shape) or not np.all(np.isfinite(value)):
-        raise InputError(path, key, expected=f"finite array of shape {shape}", found=doc[key])
-    return value
 
 
 def _read_image(path: str | PathLike) -> np.ndarray:

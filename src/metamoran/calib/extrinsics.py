@@ -32,7 +32,6 @@ R. Hartley, A. Zisserman, "Multiple View Geometry", 2nd ed., Sec. 4.2 and 5.2 (S
 from __future__ import annotations
 
 import itertools
-import json
 import math
 from dataclasses import dataclass
 from os import PathLike
@@ -45,6 +44,13 @@ from scipy.spatial.transform import Rotation
 
 from ..errors import InputError
 from ..io.atomic import atomic_write_json
+from ..io.json_fields import (
+    check_rotation,
+    float_array,
+    is_finite_number,
+    read_json,
+    read_json_object,
+)
 from ..types import Extrinsics
 from .camera import project_points
 
@@ -482,12 +488,7 @@ def read_pairs_json(path: str | PathLike) -> ReflectorPairs:
         names the pair's index and key).
     """
     path = Path(path)
-    try:
-        doc = json.loads(path.read_text())
-    except FileNotFoundError:
-        raise InputError(path, "reflector pairs", expected="a file", found="missing") from None
-    except (json.JSONDecodeError, UnicodeDecodeError) as exc:
-        raise InputError(path, "JSON", expected="valid JSON", found=str(exc)) from None
+    doc = read_json(path, "reflector pairs")
     items = doc.get("pairs") if isinstance(doc, dict) else None
     if not isinstance(items, list):
         raise InputError(path, "pairs", expected="a list", found=type(items).__name__)
@@ -498,15 +499,15 @@ def read_pairs_json(path: str | PathLike) -> ReflectorPairs:
             raise InputError(path, f"pairs[{index}]", expected="object", found=item)
         for key in ("range_m", "azimuth_deg", "elevation_deg"):
             value = item.get(key)
-            if not _finite_number(value):
+            if not is_finite_number(value):
                 raise InputError(path, f"pairs[{index}].{key}", expected="number", found=value)
             columns[key].append(float(value))
         uv = item.get("pixel_uv")
-        if not (isinstance(uv, list) and len(uv) == 2 and all(_finite_number(x) for x in uv)):
+        if not (isinstance(uv, list) and len(uv) == 2 and all(is_finite_number(x) for x in uv)):
             raise InputError(path, f"pairs[{index}].pixel_uv", expected="[u, v]", found=uv)
         columns["pixel_uv"].append([float(x) for x in uv])
         height = item.get("height_m")
-        if height is not None and not _finite_number(height):
+        if height is not None and not is_finite_number(height):
             raise InputError(path, f"pairs[{index}].height_m", expected="number or absent",
                              found=height)
         columns["height_m"].append(math.nan if height is None else float(height))
@@ -546,24 +547,6 @@ def write_extrinsics_json(path: str | PathLike, calibration: ExtrinsicsCalibrati
 def read_extrinsics_json(path: str | PathLike) -> Extrinsics:
     """Read ``extrinsics.json`` (``R`` 3x3 rotation, ``t_m`` 3-vector) as :class:`Extrinsics`."""
     path = Path(path)
-    try:
-        doc = json.loads(path.read_text())
-    except FileNotFoundError:
-        raise InputError(path, "extrinsics", expected="a file", found="missing") from None
-    except (json.JSONDecodeError, UnicodeDecodeError) as exc:
-        raise InputError(path, "JSON", expected="valid JSON", found=str(exc)) from None
-    try:
-        rotation = np.array(doc["R"], dtype=float)
-        translation = np.array(doc["t_m"], dtype=float)
-    except (KeyError, TypeError, ValueError):
-        raise InputError(path, "R / t_m", expected="3x3 and 3 numbers", found="other") from None
-    if rotation.shape != (3, 3) or translation.shape != (3,):
-        raise InputError(path, "R / t_m shape", expected="(3, 3), (3,)",
-                         found=(rotation.shape, translation.shape))
-    if not np.allclose(rotation @ rotation.T, np.eye(3), atol=1e-6) or np.linalg.det(rotation) < 0:
-        raise InputError(path, "R", expected="a rotation matrix", found=rotation.tolist())
-    return Extrinsics(rotation=rotation, translation_m=translation)
-
-
-def _finite_number(value: object) -> bool:
-    return isinstance(value, int | float) and not isinstance(value, bool) and math.isfinite(value)
+    doc = read_json_object(path, "extrinsics")
+    rotation = check_rotation(path, "R", float_array(doc, path, "R", (3, 3)))
+    return Extrinsics(rotation=rotation, translation_m=float_array(doc, path, "t_m", (3,)))

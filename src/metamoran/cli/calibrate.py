@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import click
 
+from . import calibrate_camera, calibrate_extrinsics, calibrate_radar
+
 
 @click.group("calibrate")
 def command() -> None:
@@ -15,13 +17,6 @@ def command() -> None:
     """
 
 
-def _register() -> None:
-    # One line per calibration subcommand module (each exposes ``command``).
-    from . import calibrate_camera, calibrate_extrinsics, calibrate_radar
-
-    command.add_command(calibrate_radar.command)
-    command.add_command(calibrate_camera.command)
-    command.add_command(calibrate_extrinsics.command)
-
-
-_register()
+command.add_command(calibrate_radar.command)
+command.add_command(calibrate_camera.command)
+command.add_command(calibrate_extrinsics.command)

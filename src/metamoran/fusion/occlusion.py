@@ -107,6 +107,7 @@ def choose_peak(
     occlusion: OcclusionAssessment,
     *,
     occluder_depth_m: float | None = None,
+    margin_m: float = 0.3,
 ) -> tuple[float, str]:
     """d* with the foreground/background rule of Sec. 6.1.
 
@@ -117,6 +118,9 @@ def choose_peak(
     occlusion : OcclusionAssessment
     occluder_depth_m : float, optional
         Far edge of the unknown occluder in front (ranged with its own contour).
+    margin_m : float, optional
+        The object is searched beyond the occluder's far edge plus this margin (the
+        occluder's own range sidelobes and unresolved tail lie just behind its edge).
 
     Returns
     -------
@@ -131,7 +135,7 @@ def choose_peak(
     if occlusion.unknown_occluders:
         peaks = candidate_peaks(depths_m, power)
         if occluder_depth_m is not None:
-            behind = depths_m > occluder_depth_m
+            behind = depths_m > occluder_depth_m + margin_m
             if np.any(behind):
                 depth = float(depths_m[behind][int(np.argmax(power[behind]))])
                 return depth, f"peak behind the occluder (ends at {occluder_depth_m:.2f} m)"

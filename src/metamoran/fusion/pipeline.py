@@ -297,7 +297,11 @@ def _range_object(
     samples = residual
     bound = bounds.for_label(inst.label) if bounds is not None else None
     if bound is not None:
-        samples = _cancel_above_bound(samples, config, channels, spacing, target.span, bound)
+        samples, n_removed = _cancel_above_bound(samples, config, channels, spacing,
+                                                 target.span, bound)
+        if n_removed:
+            result.notes.append(f"cancelled {n_removed} in-span components above the "
+                                f"{inst.label} bound")
     known = [(i, spans[i.id]) for i in _known_reflectors_in_span(capture, target, spans)]
     if known:
         result.notes.append("cancelled known reflectors in span: "
@@ -344,8 +348,9 @@ def _cancel_above_bound(samples, config, channels, spacing, span, bound) -> np.n
     def threshold(heatmap: Heatmap, cells: np.ndarray) -> np.ndarray:
         return np.repeat(bound.magnitude(heatmap.range_m)[:, None], heatmap.values.shape[1], 1)
 
-    return cancel_peaks(samples, config, channels, element_spacing_m=spacing, region=region,
-                        threshold=threshold, max_cycles=20).residual
+    clean = cancel_peaks(samples, config, channels, element_spacing_m=spacing, region=region,
+                         threshold=threshold, max_cycles=20)
+    return clean.residual, len(clean.components)
 
 
 def _cancel_known_reflectors(

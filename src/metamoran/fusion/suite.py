@@ -71,7 +71,7 @@ def evaluate_capture(capture: Capture, *, options: PipelineOptions | None = None
             "truth_m": truth.depth_m, "los": truth.los, "status": obj.status,
             "depth_m": obj.depth_m, "naive_m": obj.naive_fusion_depth_m,
             "mono_m": obj.monocular_depth_m, "notes": obj.notes,
-            "time_s": result.timing_s.get("total"),
+            "time_s": result.timing_s.get("total"), "coherent": options.coherent,
         }
         for key, name in (("depth_m", "error_m"), ("naive_m", "naive_error_m"),
                           ("mono_m", "mono_error_m")):
@@ -146,7 +146,7 @@ def fit_bounds_from_captures(paths: list[Path], *, source: str):
     samples = []
     for path in paths:
         samples.extend(peak_strength_samples(load_capture(path)))
-    return fit_bounds(samples, quantile=0.99, margin_db=3.0, source=source)
+    return fit_bounds(samples, quantile=0.99, margin_db=6.0, source=source)
 
 
 def main(argv: list[str] | None = None) -> int:

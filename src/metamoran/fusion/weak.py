@@ -4,7 +4,8 @@ A bound is ``magnitude_db(d) = intercept_db - slope_db_per_decade * log10(d / 1 
 in the units of :func:`metamoran.fusion.heatmap.range_azimuth_heatmap` (dB of the
 windowed, gain-normalised beamformed peak, i.e. per-sample IF amplitude). It is fitted
 from labelled captures: least squares in log-log for the slope, then the intercept is
-raised to the ``quantile`` of the residuals plus ``margin_db``. Reflectors inside an
+raised to the ``quantile`` of the residuals plus ``margin_db``
+(or a fixed slope, the default). Reflectors inside an
 object's span stronger than its bound are not the object and are cancelled as clutter
 (:mod:`metamoran.fusion.clutter`), so weak object peaks can be found.
 
@@ -70,9 +71,10 @@ def fit_bounds(
     samples: Iterable[tuple[str, float, float]],
     *,
     quantile: float = 0.99,
-    margin_db: float = 3.0,
+    margin_db: float = 6.0,
     source: str = "",
     min_samples: int = 3,
+    slope_db_per_decade: float | None = 40.0,
 ) -> WeakBounds:
     """Fit per-class upper bounds from labelled (label, range_m, peak magnitude) samples.
 
@@ -89,6 +91,12 @@ def fit_bounds(
         How the samples were made (recorded in the file).
     min_samples : int, optional
         Classes with fewer samples get no bound.
+    slope_db_per_decade : float or None, optional
+        Fixed fall-off of the bound; ``None`` fits it by least squares. The default 40
+        dB per decade is the radar equation's 1/R^2 amplitude of a fixed RCS
+        (REFERENCE.md §1); a fitted slope needs many samples per class, because
+        orientation alone moves a car's return by up to 21x (paper Sec. 8.2), which
+        a handful of captures turns into a meaningless slope.
 
     Returns
     -------
@@ -104,8 +112,12 @@ def fit_bounds(
             continue
         log_range = np.log10([v[0] for v in values])
         level_db = 20 * np.log10([v[1] for v in values])
-        design = np.column_stack([np.ones_like(log_range), -log_range])
-        (intercept, slope), *_ = np.linalg.lstsq(design, level_db, rcond=None)
+        if slope_db_per_decade is None:
+            design = np.column_stack([np.ones_like(log_range), -log_range])
+            (intercept, slope), *_ = np.linalg.lstsq(design, level_db, rcond=None)
+        else:
+            slope = float(slope_db_per_decade)
+            intercept = float(np.mean(level_db + slope * log_range))
         residual = level_db - (intercept - slope * log_range)
         intercept += float(np.quantile(residual, quantile)) + margin_db
         classes[label] = ClassBound(float(intercept), float(slope), len(values))

@@ -29,6 +29,7 @@ from ..errors import InputError
 from ..radar.array import AntennaArray, mmwcas_array
 from ..radar.config import RadarConfig
 from ..types import CameraModel, Capture, Extrinsics, ObjectTruth
+from .json_fields import check_rotation, read_json
 from .mmwcas import open_mmwcas
 from .segmentation import read_segmentation
 
@@ -43,8 +44,6 @@ CAPTURE_FORMAT_VERSION = 1
 DEFAULT_FRAME_INDEX = 1
 """Frame processed when ``radar.frame`` is absent: the TDA2's first frame is often bad."""
 
-ROTATION_TOLERANCE = 1e-6
-"""Largest |R R^T - I| entry and |det R - 1| accepted for an extrinsic rotation."""
 
 
 # --- JSON schemas -----------------------------------------------------------------------
@@ -74,16 +73,7 @@ def validate_json(doc: object, schema_name: str, *, path: str | PathLike | None)
 def read_json_document(path: str | PathLike, schema_name: str) -> dict:
     """Read a JSON file and validate it against ``schema_name``."""
     path = Path(path)
-    try:
-        doc = json.loads(path.read_text(encoding="utf-8"))
-    except FileNotFoundError:
-        raise InputError(path, f"{schema_name} file", expected="present",
-                         found="missing") from None
-    except IsADirectoryError:
-        raise InputError(path, f"{schema_name} file", expected="a file",
-                         found="a directory") from None
-    except (json.JSONDecodeError, UnicodeDecodeError) as exc:
-        raise InputError(path, "JSON", expected="valid JSON", found=str(exc)) from None
+    doc = read_json(path, f"{schema_name} file")
     validate_json(doc, schema_name, path=path)
     return doc
 
@@ -258,13 +248,7 @@ def _read_image(path: Path, camera: CameraModel) -> np.ndarray:
 
 
 def _extrinsics(manifest: Path, doc: dict) -> Extrinsics:
-    rotation = np.asarray(doc["R"], dtype=float)
-    off_orthonormal = float(np.abs(rotation @ rotation.T - np.eye(3)).max())
-    det = float(np.linalg.det(rotation))
-    if off_orthonormal > ROTATION_TOLERANCE or abs(det - 1.0) > ROTATION_TOLERANCE:
-        raise InputError(manifest, "extrinsics.R",
-                         expected="a rotation (orthonormal, det +1)",
-                         found=f"max|R R^T - I| = {off_orthonormal:.3g}, det = {det:.6g}")
+    rotation = check_rotation(manifest, "extrinsics.R", np.asarray(doc["R"], dtype=float))
     return Extrinsics(rotation=rotation, translation_m=np.asarray(doc["t_m"], dtype=float))
 
 

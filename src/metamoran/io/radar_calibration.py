@@ -9,21 +9,22 @@ key; files without it are read with ``n_samples = None``.
 from __future__ import annotations
 
 import json
-import math
 from os import PathLike
 from pathlib import Path
 
 import numpy as np
 
 from ..errors import InputError
+from ..radar.calibration import MMWCAS_N_RX as _N_RX
+from ..radar.calibration import MMWCAS_N_TX as _N_TX
 from ..types import RadarCalibration
 from .atomic import atomic_write_text
+from .json_fields import is_finite_number, read_json_object
 
 __all__ = ["read_radar_calibration", "write_radar_calibration", "calibration_to_dict"]
 
 FORMAT_NAME = "metamoran.radar_calibration"
 FORMAT_VERSION = 1
-_N_TX, _N_RX = 12, 16
 
 
 def calibration_to_dict(calibration: RadarCalibration) -> dict:
@@ -110,14 +111,7 @@ def read_radar_calibration(path: str | PathLike) -> RadarCalibration:
         reference outside the table; the message names the file and the key.
     """
     path = Path(path)
-    try:
-        doc = json.loads(path.read_text())
-    except FileNotFoundError:
-        raise InputError(path, "radar calibration", expected="a file", found="missing") from None
-    except (json.JSONDecodeError, UnicodeDecodeError) as exc:
-        raise InputError(path, "JSON", expected="valid JSON", found=str(exc)) from None
-    if not isinstance(doc, dict):
-        raise InputError(path, "document", expected="object", found=type(doc).__name__)
+    doc = read_json_object(path, "radar calibration")
     if doc.get("format") != FORMAT_NAME:
         raise InputError(path, "format", expected=FORMAT_NAME, found=doc.get("format"))
     if doc.get("version") != FORMAT_VERSION:
@@ -151,15 +145,11 @@ def read_radar_calibration(path: str | PathLike) -> RadarCalibration:
 # --- validation helpers -----------------------------------------------------------------
 
 
-def _is_number(value: object) -> bool:
-    return isinstance(value, int | float) and not isinstance(value, bool) and math.isfinite(value)
-
-
 def _number(doc: dict, path: Path, key: str, *, positive=False, nonzero=False) -> float:
     if key not in doc:
         raise InputError(path, key, expected="present", found="missing")
     value = doc[key]
-    if not _is_number(value):
+    if not is_finite_number(value):
         raise InputError(path, key, expected="finite number", found=value)
     if positive and value <= 0:
         raise InputError(path, key, expected="> 0", found=value)
@@ -193,17 +183,23 @@ def _reference(doc: dict, path: Path) -> tuple[int, int]:
     return int(value[0]), int(value[1])
 
 
-def _range_bin(doc: dict, path: Path, *, interp: int, n_samples: int | None) -> np.ndarray:
-    value = doc.get("range_bin")
+def _table(doc: dict, path: Path, key: str, shape: tuple[int, ...]) -> np.ndarray:
+    """``doc[key]`` as an object array of ``shape`` (entries checked by the caller)."""
+    value = doc.get(key)
     if value is None:
-        raise InputError(path, "range_bin", expected="present", found="missing")
+        raise InputError(path, key, expected="present", found="missing")
     try:
         table = np.array(value, dtype=object)
     except ValueError:
         table = None
-    if table is None or table.shape != (_N_TX, _N_RX):
+    if table is None or table.shape != shape:
         found = "ragged" if table is None else table.shape
-        raise InputError(path, "range_bin shape", expected=(_N_TX, _N_RX), found=found)
+        raise InputError(path, f"{key} shape", expected=shape, found=found)
+    return table
+
+
+def _range_bin(doc: dict, path: Path, *, interp: int, n_samples: int | None) -> np.ndarray:
+    table = _table(doc, path, "range_bin", (_N_TX, _N_RX))
     if not all(isinstance(v, int) and not isinstance(v, bool) for v in table.flat):
         raise InputError(path, "range_bin", expected="integers", found="non-integer entries")
     bins = table.astype(np.int64)
@@ -217,17 +213,8 @@ def _range_bin(doc: dict, path: Path, *, interp: int, n_samples: int | None) -> 
 
 
 def _peak_value(doc: dict, path: Path) -> np.ndarray:
-    value = doc.get("peak_value")
-    if value is None:
-        raise InputError(path, "peak_value", expected="present", found="missing")
-    try:
-        table = np.array(value, dtype=object)
-    except ValueError:
-        table = None
-    if table is None or table.shape != (_N_TX, _N_RX, 2):
-        found = "ragged" if table is None else table.shape
-        raise InputError(path, "peak_value shape", expected=(_N_TX, _N_RX, 2), found=found)
-    if not all(_is_number(v) for v in table.flat):
+    table = _table(doc, path, "peak_value", (_N_TX, _N_RX, 2))
+    if not all(is_finite_number(v) for v in table.flat):
         raise InputError(path, "peak_value", expected="finite numbers", found="other entries")
     pairs = table.astype(np.float64)
     peaks = pairs[..., 0] + 1j * pairs[..., 1]

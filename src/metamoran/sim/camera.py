@@ -17,6 +17,7 @@ from dataclasses import dataclass
 import cv2
 import numpy as np
 
+from ..calib.camera import project_points as project_camera_points
 from ..types import CameraModel, Extrinsics
 from .geometry import GroundPlane, cast_rays
 from .scene import Scene
@@ -117,17 +118,6 @@ def _distortion(camera: CameraModel) -> np.ndarray:
     return dist
 
 
-def _distort_normalized(xy: np.ndarray, dist: np.ndarray) -> np.ndarray:
-    """OpenCV's forward model on normalized coordinates (same as cv2.projectPoints)."""
-    k1, k2, p1, p2, k3 = dist
-    x, y = xy[:, 0], xy[:, 1]
-    r2 = x * x + y * y
-    radial = 1 + r2 * (k1 + r2 * (k2 + r2 * k3))
-    xd = x * radial + 2 * p1 * x * y + p2 * (r2 + 2 * x * x)
-    yd = y * radial + p1 * (r2 + 2 * y * y) + 2 * p2 * x * y
-    return np.stack([xd, yd], axis=1)
-
-
 def project_points(
     points_radar_m: np.ndarray, camera: CameraModel, extrinsics: Extrinsics
 ) -> tuple[np.ndarray, np.ndarray]:
@@ -148,17 +138,15 @@ def project_points(
 
     Notes
     -----
-    Same result as ``cv2.projectPoints`` with the five-coefficient model, vectorised.
+    Same result as ``cv2.projectPoints`` with the five-coefficient model, vectorised:
+    the radar-to-camera transform, then :func:`metamoran.calib.camera.project_points`
+    (the one implementation of the OpenCV model in the project).
     """
     points_cam = extrinsics.radar_to_camera(np.atleast_2d(points_radar_m))
     z = points_cam[:, 2]
     with np.errstate(divide="ignore", invalid="ignore"):
-        xy = points_cam[:, :2] / z[:, None]
-    xy_distorted = _distort_normalized(xy, _distortion(camera))
-    K = np.asarray(camera.K, dtype=np.float64)
-    u = K[0, 0] * xy_distorted[:, 0] + K[0, 1] * xy_distorted[:, 1] + K[0, 2]
-    v = K[1, 1] * xy_distorted[:, 1] + K[1, 2]
-    uv = np.stack([u, v], axis=1)
+        uv = project_camera_points(points_cam, np.asarray(camera.K, dtype=np.float64),
+                                   _distortion(camera))
     uv[z <= 0] = np.nan
     return uv, z
 

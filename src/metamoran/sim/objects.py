@@ -115,6 +115,11 @@ def _velocity(velocity_mps: object) -> np.ndarray:
     return v
 
 
+_EDGE_FACET_M = 0.03
+"""Largest PO facet on plates whose off-normal return is edge diffraction (sign face,
+licence plates): ~8 wavelengths, so the sampled outline carries the edges."""
+
+
 def _po_spacing_m(position_m: np.ndarray, wavelength_m: float, *, largest_m: float) -> float:
     """PO patch / segment size valid at the object's range: a third of the first Fresnel
     zone sqrt(lambda R / 2), so the phase error inside a patch (x^2 / R) stays below
@@ -292,7 +297,8 @@ def make_car(
         normal = sl * heading * np.cos(tilt) - _UP * np.sin(tilt)
         centre = base + heading * sl * (half_l + 0.005) + _UP * 0.5
         pts, nrm, area = _rect_facets(centre, normal, lateral, width_m=0.52, height_m=0.11,
-                                      spacing_m=_po_spacing_m(centre, lam, largest_m=0.1))
+                                      spacing_m=_po_spacing_m(centre, lam,
+                                                              largest_m=_EDGE_FACET_M))
         parts.append(facet_scatterers(pts, nrm, area, wavelength_m=lam,
                                       reflectivity=METAL_REFLECTIVITY, roughness_rms_m=3e-4))
 
@@ -436,8 +442,10 @@ def make_stop_sign(
 
     Notes
     -----
-    The face is PO facets of a third of the Fresnel zone (3 cm at 4 m, 10 cm beyond
-    ~60 m), so the coherent sum is the plate's PO integral at any range: very strong within a fraction
+    The face is 3 cm PO facets (below a third of the Fresnel zone at 4 m, and fine
+    enough, ~8 lambda, that the staircase outline of the octagon reproduces its edge
+    diffraction: 1.5 cm facets change the 10-to-50 m fall-off by 13 %, 10 cm ones by
+    2x), so the coherent sum is the plate's PO integral at any range: very strong within a fraction
     of a degree of normal incidence (near field: a mirror, amplitude ~1/R), edge
     diffraction otherwise. The face's centre is 2.48 m above the ground (MUTCD 2.1 m
     bottom edge), so a radar 1 m above the ground sees it 20 deg off normal in elevation
@@ -449,7 +457,7 @@ def make_stop_sign(
     primitives = geometry.stop_sign_surfaces(base, yaw_rad)
     plate, pole = primitives
     samples = geometry.surface_points(
-        (plate,), _po_spacing_m(plate.center_m, wavelength_m, largest_m=0.1))
+        (plate,), _po_spacing_m(plate.center_m, wavelength_m, largest_m=_EDGE_FACET_M))
     parts = []
     for side in (1.0, -1.0):
         parts.append(facet_scatterers(

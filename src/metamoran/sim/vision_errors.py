@@ -31,6 +31,7 @@ import numpy as np
 from scipy import optimize
 
 from ..errors import InputError
+from ..io.json_fields import read_json_object
 from ..types import Instance, Segmentation
 
 __all__ = [
@@ -490,10 +491,10 @@ def load_mono_depth_error_model(path: str | PathLike | None = None) -> MonoDepth
     if path is None:
         text = resources.files("metamoran").joinpath("data", _DATA_FILE).read_text()
         source = f"metamoran/data/{_DATA_FILE}"
+        payload = json.loads(text)
     else:
-        text = Path(path).read_text()
         source = str(path)
-    payload = json.loads(text)
+        payload = read_json_object(path, "monocular depth error model")
     if payload.get("version") != MONO_DEPTH_MODEL_VERSION:
         raise InputError(
             source, "model version", expected=MONO_DEPTH_MODEL_VERSION,

@@ -11,7 +11,9 @@ added to ``capture.json``, which is rewritten atomically with all its other keys
 from __future__ import annotations
 
 import json
+from collections.abc import Callable
 from pathlib import Path
+from typing import TypeVar
 
 import numpy as np
 from PIL import Image
@@ -31,6 +33,7 @@ __all__ = [
 MANIFEST_NAME = "capture.json"
 _DEFAULT_FILES = {"segmentation": "segmentation.json", "mono_depth": "mono_depth.npy"}
 _EIGHT_BIT_MODES = ("RGB", "RGBA", "L", "P", "LA")
+_T = TypeVar("_T")
 
 
 def read_capture_image(capture_dir: str | Path) -> np.ndarray:
@@ -52,8 +55,11 @@ def read_capture_image(capture_dir: str | Path) -> np.ndarray:
         image, or its size differs from ``camera.width`` x ``camera.height``.
     """
     capture_dir = Path(capture_dir)
+    return _read_capture_image(capture_dir, _read_manifest(capture_dir / MANIFEST_NAME))
+
+
+def _read_capture_image(capture_dir: Path, manifest: dict) -> np.ndarray:
     manifest_path = capture_dir / MANIFEST_NAME
-    manifest = _read_manifest(manifest_path)
     camera = manifest.get("camera")
     name = camera.get("image") if isinstance(camera, dict) else None
     if not isinstance(name, str) or not name:
@@ -94,14 +100,12 @@ def segment_capture(capture_dir: str | Path, segmenter: Segmenter) -> Segmentati
     """
     from ..io.segmentation import write_segmentation
 
-    capture_dir = Path(capture_dir)
-    image = read_capture_image(capture_dir)
-    segmentation = segmenter.segment(image)
-    _check_segmentation(segmentation, image.shape[:2])
-    name = _output_name(capture_dir, "segmentation")
-    write_segmentation(capture_dir / name, segmentation)
-    _set_manifest_key(capture_dir, "segmentation", name)
-    return segmentation
+    def segment(image: np.ndarray) -> Segmentation:
+        segmentation = segmenter.segment(image)
+        _check_segmentation(segmentation, image.shape[:2])
+        return segmentation
+
+    return _store_in_capture(Path(capture_dir), "segmentation", segment, write_segmentation)
 
 
 def estimate_capture_depth(capture_dir: str | Path, estimator: DepthEstimator) -> np.ndarray:
@@ -128,16 +132,26 @@ def estimate_capture_depth(capture_dir: str | Path, estimator: DepthEstimator) -
     ----------
     Paper Sec. 3.1 ("Monocular Depth Estimation"); CAPTURE_FORMAT.md, "mono_depth.npy".
     """
-    capture_dir = Path(capture_dir)
-    image = read_capture_image(capture_dir)
-    depth_m = check_depth_map(estimator.estimate(image), image.shape[:2])
-    name = _output_name(capture_dir, "mono_depth")
-    if not name.endswith(".npy"):
-        raise InputError(capture_dir / MANIFEST_NAME, "mono_depth", expected="a .npy file name",
-                         found=name)
-    atomic_save_npy(capture_dir / name, depth_m)
-    _set_manifest_key(capture_dir, "mono_depth", name)
-    return depth_m
+    def estimate(image: np.ndarray) -> np.ndarray:
+        return check_depth_map(estimator.estimate(image), image.shape[:2])
+
+    return _store_in_capture(Path(capture_dir), "mono_depth", estimate, atomic_save_npy,
+                             suffix=".npy")
+
+
+def _store_in_capture(capture_dir: Path, key: str, compute: Callable[[np.ndarray], _T],
+                      write: Callable[[Path, _T], object], *, suffix: str = "") -> _T:
+    """Read the camera frame, ``compute`` on it, ``write`` the result, add ``key``.
+
+    ``capture.json`` is read once; the output name is checked before ``compute`` runs,
+    so that a bad name fails before the model does its work.
+    """
+    manifest = _read_manifest(capture_dir / MANIFEST_NAME)
+    name = _output_name(capture_dir, manifest, key, suffix=suffix)
+    result = compute(_read_capture_image(capture_dir, manifest))
+    write(capture_dir / name, result)
+    _set_manifest_key(capture_dir, manifest, key, name)
+    return result
 
 
 def _read_manifest(manifest_path: Path) -> dict:
@@ -186,22 +200,27 @@ def _check_segmentation(segmentation: Segmentation, shape_hw: tuple[int, int]) -
                              f"got {mask.dtype} {mask.shape}")
 
 
-def _output_name(capture_dir: Path, key: str) -> str:
-    value = _read_manifest(capture_dir / MANIFEST_NAME).get(key)
+def _output_name(capture_dir: Path, manifest: dict, key: str, *, suffix: str) -> str:
+    """``manifest[key]`` (default :data:`_DEFAULT_FILES`), a name ending in ``suffix``."""
+    value = manifest.get(key)
     if value is None:
         return _DEFAULT_FILES[key]
     if not isinstance(value, str) or not value or Path(value).is_absolute() or ".." in Path(
             value).parts:
         raise InputError(capture_dir / MANIFEST_NAME, key,
                          expected="a file name inside the capture", found=value)
+    if not value.endswith(suffix):
+        raise InputError(capture_dir / MANIFEST_NAME, key, expected=f"a {suffix} file name",
+                         found=value)
     return value
 
 
-def _set_manifest_key(capture_dir: Path, key: str, name: str) -> None:
-    """Rewrite ``capture.json`` atomically with ``key: name``, every other key kept."""
-    manifest_path = capture_dir / MANIFEST_NAME
-    manifest = _read_manifest(manifest_path)
+def _set_manifest_key(capture_dir: Path, manifest: dict, key: str, name: str) -> None:
+    """Rewrite ``capture.json`` atomically with ``key: name``, every other key kept.
+
+    ``manifest`` is the document read at the start of the call (the output is written
+    into the capture in between, ``capture.json`` itself is not).
+    """
     if manifest.get(key) == name:
         return
-    manifest[key] = name
-    atomic_write_json(manifest_path, manifest)
+    atomic_write_json(capture_dir / MANIFEST_NAME, {**manifest, key: name})

@@ -75,11 +75,7 @@ def load_segmenter(model_dir: str | Path, *, kind: str = "auto", device: str = "
     InputError
         If the directory holds no supported model.
     """
-    if kind == "auto":
-        kind = detect_kind(model_dir, task="segmentation")
-    if kind not in MODEL_SEGMENTERS:
-        raise ValueError(f"kind must be 'auto' or one of {MODEL_SEGMENTERS}, got {kind!r}")
-    return SEGMENTERS[kind](model_dir, device=device, **options)
+    return _load_model("segmentation", model_dir, kind=kind, device=device, options=options)
 
 
 def load_depth_estimator(model_dir: str | Path, *, kind: str = "auto", device: str = "auto",
@@ -96,11 +92,7 @@ def load_depth_estimator(model_dir: str | Path, *, kind: str = "auto", device: s
     **options
         Passed to the estimator (``assume_metric=True`` for DPT).
     """
-    if kind == "auto":
-        kind = detect_kind(model_dir, task="depth")
-    if kind not in MODEL_DEPTH_ESTIMATORS:
-        raise ValueError(f"kind must be 'auto' or one of {MODEL_DEPTH_ESTIMATORS}, got {kind!r}")
-    return DEPTH_ESTIMATORS[kind](model_dir, device=device, **options)
+    return _load_model("depth", model_dir, kind=kind, device=device, options=options)
 
 
 def detect_kind(model_dir: str | Path, *, task: str) -> str:
@@ -122,12 +114,7 @@ def detect_kind(model_dir: str | Path, *, task: str) -> str:
     InputError
         If no implementation accepts the directory's ``model_type``.
     """
-    if task == "segmentation":
-        names, table = MODEL_SEGMENTERS, SEGMENTERS
-    elif task == "depth":
-        names, table = MODEL_DEPTH_ESTIMATORS, DEPTH_ESTIMATORS
-    else:
-        raise ValueError(f"task must be 'segmentation' or 'depth', got {task!r}")
+    names, table = _model_table(task)
     model_type = read_model_type(model_dir)
     for name in names:
         if model_type in table[name]._model_types:
@@ -135,3 +122,22 @@ def detect_kind(model_dir: str | Path, *, task: str) -> str:
     accepted = sorted(t for name in names for t in table[name]._model_types)
     raise InputError(Path(model_dir) / "config.json", "model_type",
                      expected=" or ".join(accepted), found=model_type)
+
+
+def _model_table(task: str) -> tuple[tuple[str, ...], dict[str, type]]:
+    """(names that load a model directory, registry) of ``task``."""
+    if task == "segmentation":
+        return MODEL_SEGMENTERS, SEGMENTERS
+    if task == "depth":
+        return MODEL_DEPTH_ESTIMATORS, DEPTH_ESTIMATORS
+    raise ValueError(f"task must be 'segmentation' or 'depth', got {task!r}")
+
+
+def _load_model(task: str, model_dir: str | Path, *, kind: str, device: str,
+                options: dict[str, Any]) -> Any:
+    names, table = _model_table(task)
+    if kind == "auto":
+        kind = detect_kind(model_dir, task=task)
+    if kind not in names:
+        raise ValueError(f"kind must be 'auto' or one of {names}, got {kind!r}")
+    return table[kind](model_dir, device=device, **options)
