@@ -233,3 +233,14 @@ def test_ti_calibration_removes_the_simulated_channel_mismatch():
     assert p_raw < 0.5 * p_ideal
     assert p_fixed > 0.8 * p_ideal
     assert abs(at_fixed[0] - at_ideal[0]) <= 1 and abs(at_fixed[1] - at_ideal[1]) <= 1
+
+
+def test_lost_leading_loops_are_empty_and_the_rest_unchanged():
+    s = ScattererSet(np.array([[1.0, 9.0, 0.0], [0.0, 6.0, 0.0]]), np.array([1.0, 0.5 + 0j]),
+                     np.array([[0.0, 2.0, 0.0], [0.0, 0.0, 0.0]]))
+    full = simulate_frames(s, config=CONFIG, n_frames=2, noise=False, quantize=False)
+    lost = simulate_frames(s, config=CONFIG, n_frames=2, noise=False, quantize=False,
+                           empty_leading_loops=(32, 0))
+    assert np.all(lost[0, :32] == 0)
+    np.testing.assert_allclose(lost[0, 32:], full[0, 32:], rtol=0, atol=1e-3)
+    np.testing.assert_allclose(lost[1], full[1], rtol=0, atol=1e-3)

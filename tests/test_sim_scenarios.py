@@ -143,3 +143,12 @@ def test_rcs_of_the_object_models_matches_literature_ranges():
                                              distance_m=30.0)).scatterers.rcs_m2.sum())
            for s in range(8)]
     assert 0.0 <= np.median(car) <= 20.0
+
+
+def test_moving_truth_is_advanced_to_the_requested_time():
+    scene = make_scene("long-range-moving", seed=1, index=0)
+    target = _target(scene)
+    at_start = object_truth(scene, target)
+    later = object_truth(scene, target, time_s=0.123)
+    assert later.depth_m - at_start.depth_m == pytest.approx(0.123 * at_start.velocity_mps)
+    assert later.extra["time_s"] == 0.123

@@ -85,6 +85,7 @@ def extract_contour(
     azimuth_step_rad: float | None = np.radians(0.35),
     reference_percentile: float = 10.0,
     outlier_sigmas: float = 3.0,
+    smooth_columns: int = 15,
     fallback_depth_m: float = 20.0,
 ) -> Contour:
     """Extract the contour of an object from its mask and the monocular depth.
@@ -116,6 +117,12 @@ def extract_contour(
     outlier_sigmas : float, optional
         Points farther than this many robust sigmas (1.4826 MAD, at least a quarter of
         the class extent) from the median range are outliers.
+    smooth_columns : int, optional
+        Running median over this many neighbouring inlier columns before the reference
+        and the offsets are taken. Per-pixel monocular noise (a few % of the range: ~1 m
+        at 40 m) would otherwise set the low percentile ~1.3 sigma in front of the
+        surface and bias d* toward the radar by as much; the object's shape varies
+        slowly across columns and survives the filter.
     fallback_depth_m : float, optional
         Depth for columns without any finite monocular depth.
 
@@ -155,11 +162,24 @@ def extract_contour(
     extent_m = CLASS_EXTENT_M.get(label or "", _DEFAULT_EXTENT_M)
     ranges = np.linalg.norm(points, axis=1)
     inlier = _range_inliers(ranges, sigmas=outlier_sigmas, floor_m=0.25 * extent_m)
-    reference = float(np.percentile(ranges[inlier], reference_percentile))
-    offsets = np.clip(ranges - reference, -extent_m, extent_m)
+    smooth = _running_median(ranges, inlier, smooth_columns)
+    reference = float(np.percentile(smooth[inlier], reference_percentile))
+    offsets = np.clip(smooth - reference, -extent_m, extent_m)
     keep = _thin(points, ranges, azimuth_step_rad, max_points)
     return Contour(points[keep], cols_arr[keep], rows_arr[keep], inlier[keep], reference,
                    offsets[keep])
+
+
+def _running_median(values: np.ndarray, inlier: np.ndarray, window: int) -> np.ndarray:
+    """Running median over inlier neighbours (window shrinks for short contours)."""
+    from scipy.ndimage import median_filter
+
+    out = values.copy()
+    good = np.flatnonzero(inlier)
+    size = min(int(window), max(1, good.size // 3))
+    if size > 1:
+        out[good] = median_filter(values[good], size=size, mode="nearest")
+    return out
 
 
 def _thin(points_m: np.ndarray, ranges_m: np.ndarray, step_rad: float | None,

@@ -23,7 +23,7 @@ import importlib
 import time
 from collections.abc import Callable
 from contextlib import contextmanager
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -369,6 +369,7 @@ def _cancel_known_reflectors(
         contour = extract_contour(inst.mask, capture.mono_depth_m, capture.camera,
                                   capture.extrinsics, label=inst.label,
                                   max_points=options.max_contour_points)
+        contour = _outside_span(contour, target.span.widened(np.radians(1.0)))
         # only its depth window is needed: a one-bin grid is enough
         grid = depth_grid(config, min_depth_m=options.min_depth_m,
                           max_depth_m=options.max_depth_m, step_m=config.range_resolution_m)
@@ -401,6 +402,17 @@ def _search_grid(config, contour: Contour, options: PipelineOptions) -> np.ndarr
         if high - low < 4 * config.range_resolution_m:  # monocular says: beyond range
             low, high = options.min_depth_m, options.max_depth_m or 0.98 * config.max_range_m
     return depth_grid(config, min_depth_m=low, max_depth_m=high)
+
+
+def _outside_span(contour: Contour, span: AngularSpan) -> Contour:
+    """The contour without its points inside ``span`` (when at least 3 remain): a
+    reflector beside or partly behind the target is ranged from its own columns, not
+    from the target's stronger return."""
+    azimuth = np.arctan2(contour.points_m[:, 0], contour.points_m[:, 1])
+    keep = contour.inlier & ~span.contains(azimuth)
+    if np.count_nonzero(keep) < 3:
+        return contour
+    return replace(contour, inlier=keep)
 
 
 def _unknown_occluder_depth(capture, samples, channels, occlusion, grid, options):

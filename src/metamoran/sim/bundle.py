@@ -47,6 +47,7 @@ def object_truth(
     *,
     array: AntennaArray | None = None,
     tolerance_m: float = 0.02,
+    time_s: float = 0.0,
 ) -> ObjectTruth:
     """Ground truth of one object of interest as seen from the radar.
 
@@ -61,6 +62,11 @@ def object_truth(
     tolerance_m : float
         A surface point is visible when the first hit along the ray from the radar
         origin lies within this distance of it.
+    time_s : float
+        Time after the scene's reference instant (the start of frame 0) at which the
+        truth is wanted; a moving object's depth is advanced by its radial velocity
+        times ``time_s`` (exact for motion along the line of sight, and within
+        |v|^2 t^2 / (2 R) of the exact value otherwise: < 1 cm for 15 m/s, 0.15 s, 60 m).
 
     Returns
     -------
@@ -70,7 +76,7 @@ def object_truth(
         visible surface, ``los`` False when more than 2 % of the self-visible surface is
         hidden by other objects, ``velocity_mps`` the radial velocity of the object's
         centre (positive away). ``extra``: ``distance_m`` (footprint centre),
-        ``visible_fraction``, ``rcs_dbsm`` (incoherent total of its scatterers).
+        ``visible_fraction``, ``rcs_dbsm`` (incoherent total of its scatterers), ``time_s``.
     """
     from .geometry import cast_rays, surface_points
 
@@ -95,6 +101,7 @@ def object_truth(
     azimuth = np.degrees(np.arctan2(points[chosen, 0], points[chosen, 1]))
     centre = np.mean(points, axis=0)
     radial = float(obj.velocity_mps @ (centre / np.linalg.norm(centre)))
+    depth += radial * float(time_s)
     rcs = obj.scatterers.total_rcs_dbsm if obj.scatterers is not None else float("-inf")
     return ObjectTruth(
         id=obj.instance_id, label=obj.label, depth_m=depth,
@@ -103,7 +110,7 @@ def object_truth(
         azimuth_deg=(float(azimuth.min()), float(azimuth.max())),
         extra={"distance_m": float(np.hypot(centre[0], centre[1])),
                "visible_fraction": float(visible.sum()) / n_self,
-               "rcs_dbsm": float(rcs)},
+               "rcs_dbsm": float(rcs), "time_s": float(time_s)},
     )
 
 
@@ -150,9 +157,10 @@ def simulate_capture(
     scene = make_scene(scenario, seed=seed, index=index)
     config = scene_config(scene).with_(n_frames=N_FRAMES)
     array = mmwcas_array()
+    lost_loops = int(config.n_loops * BAD_FIRST_FRAME_LOOPS)
     frames = simulate_scene(scene, config=config, array=array, n_frames=N_FRAMES,
-                            seed=_stream_seed(seed, index, 1))
-    frames[0, : int(config.n_loops * BAD_FIRST_FRAME_LOOPS)] = 0
+                            seed=_stream_seed(seed, index, 1),
+                            empty_leading_loops=(lost_loops, 0))
     camera_model, extrinsics = scene_camera(scene)
     use_camera = (scenario != "radar-only") if camera is None else bool(camera)
     image = segmentation = mono_depth = None
@@ -165,7 +173,10 @@ def simulate_capture(
 
         lidar_m = simulate_lidar(scene, rng=np.random.default_rng(_stream_seed(seed, index, 3)),
                                  azimuth_fov_deg=120.0)
-    truth = [object_truth(scene, o) for o in scene.objects if o.of_interest]
+    # truth at the middle of the processed frame 1 (moving objects have moved since t = 0)
+    frame_mid_s = config.frame_period_s + 0.5 * config.n_loops * config.loop_period_s
+    truth = [object_truth(scene, o, time_s=frame_mid_s) for o in scene.objects
+             if o.of_interest]
     # the cube already holds int16 ADC words: hand them over as (I, Q) int16 pairs
     frames_iq = np.stack([frames.real, frames.imag], axis=-1).astype(np.int16)
     return write_capture_bundle(

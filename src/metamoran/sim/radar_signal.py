@@ -305,6 +305,7 @@ def simulate_frames(
     mismatch: ChannelMismatch | None = None,
     noise: bool = True,
     quantize: bool = True,
+    empty_leading_loops: tuple[int, ...] | None = None,
 ) -> np.ndarray:
     """ADC cubes of ``n_frames`` frames for scatterers seen by a radar at the origin.
 
@@ -328,6 +329,10 @@ def simulate_frames(
         Add thermal noise kT0 F fs per complex sample.
     quantize : bool
         Round to int16 ADC words with clipping.
+    empty_leading_loops : tuple of int, optional
+        Per frame, how many leading loops the capture lost (left zero, no signal, no
+        noise), e.g. ``(n_loops // 2, 0)`` for a TDA2 card's incomplete first frame;
+        those chirps are not computed.
 
     Returns
     -------
@@ -365,15 +370,19 @@ def simulate_frames(
     )
     static_chirp[~active] = 0
     cube += static_chirp[None, None]
+    empty = tuple(empty_leading_loops or ()) + (0,) * n_frames
     if moving.any():
         for frame in range(n_frames):
-            cube[frame] += _moving_chirps(
+            first = int(empty[frame])
+            cube[frame, first:] += _moving_chirps(
                 scatterers.select(moving), array, config=config, budget=budget,
                 gain=gain, delay=delay, frame_start_s=frame * config.frame_period_s,
-                slots=slots,
+                slots=slots, first_loop=first,
             )
     if noise:
         _add_noise(cube, rng, noise_std_counts(config.sample_rate_hz, config.rx_gain_db, budget))
+    for frame in range(n_frames):
+        cube[frame, : int(empty[frame])] = 0
     return quantize_int16(cube) if quantize else cube
 
 
@@ -398,16 +407,21 @@ def _static_chirps(
 def _moving_chirps(
     scatterers: ScattererSet, array: AntennaArray, *, config: RadarConfig,
     budget: LinkBudget, gain: np.ndarray, delay: np.ndarray, frame_start_s: float,
-    slots: np.ndarray,
+    slots: np.ndarray, first_loop: int = 0,
 ) -> np.ndarray:
-    """Per-chirp samples (n_loops, n_tx, n_rx, n_samples) of moving scatterers."""
-    n_tx, n_rx, n_loops = array.n_tx, array.n_rx, config.n_loops
+    """Per-chirp samples (n_loops - first_loop, n_tx, n_rx, n_samples) of moving
+    scatterers, for loops ``first_loop`` .. ``n_loops - 1``."""
+    n_tx, n_rx = array.n_tx, array.n_rx
+    loops = np.arange(first_loop, config.n_loops)
+    n_loops = len(loops)
     out = np.zeros((n_loops, n_tx, n_rx, config.n_samples), np.complex64)
     k = len(scatterers)
+    if n_loops == 0:
+        return out
     for tx in np.flatnonzero(slots >= 0):
         chirp_start_s = (
             frame_start_s
-            + (np.arange(n_loops) * config.n_chirps_per_loop + slots[tx]) * config.chirp_period_s
+            + (loops * config.n_chirps_per_loop + slots[tx]) * config.chirp_period_s
             + config.adc_start_time_s
         )
         # positions (K, L, 3) at each loop's ADC start for this TX
@@ -516,6 +530,7 @@ def simulate_scene(
     occlusion_loss_db: float = 20.0,
     noise: bool = True,
     quantize: bool = True,
+    empty_leading_loops: tuple[int, ...] | None = None,
 ) -> np.ndarray:
     """Radar cubes of a :class:`metamoran.sim.scene.Scene` (frames, loops, tx, rx, samples).
 
@@ -523,7 +538,7 @@ def simulate_scene(
     ----------
     scene : Scene
         Objects with ``scatterers`` (ScattererSet) and ``primitives`` (for occlusion).
-    config, array, n_frames, budget, mismatch, noise, quantize
+    config, array, n_frames, budget, mismatch, noise, quantize, empty_leading_loops
         As in :func:`simulate_frames`.
     seed : int
         Seed of the thermal noise.
@@ -546,5 +561,5 @@ def simulate_scene(
     return simulate_frames(
         scatterers, config=config, array=array, n_frames=n_frames,
         rng=np.random.default_rng([seed, 0x5EED]), budget=budget, mismatch=mismatch,
-        noise=noise, quantize=quantize,
+        noise=noise, quantize=quantize, empty_leading_loops=empty_leading_loops,
     )
