@@ -23,14 +23,21 @@ def test_mmwcas_virtual_array_is_86_element_ula_centred():
 
 
 def test_presets_match_paper_range_buckets():
-    expected = {"range-20m": (0.042, 20), "range-60m": (0.116, 60),
-                "range-120m": (0.30, 120), "range-320m": (0.60, 320)}
+    # (paper's resolution, bucket's far end) for the buckets whose nominal pair fits
+    # the IF pass band: their resolution is the paper's.
+    expected = {"range-20m": (0.042, 20), "range-60m": (0.116, 60), "range-120m": (0.30, 120)}
     for name, (resolution_m, max_range_m) in expected.items():
         config = PRESETS[name]
         assert config.n_samples <= 512
         assert config.range_resolution_m == pytest.approx(resolution_m, rel=0.05)
         assert config.max_range_m == pytest.approx(max_range_m, rel=0.08)
         assert config.max_range_m == pytest.approx(config.n_samples * config.range_resolution_m)
+    # 320 m bucket: designed so that 320 m stays inside the 0.9 fs IF pass band.
+    far = PRESETS["range-320m"]
+    assert far.n_samples == 512
+    assert far.if_passband_range_m >= 320.0
+    assert far.range_resolution_m == pytest.approx(far.max_range_m / 512)
+    assert far.range_resolution_m < 0.70
 
 
 def test_ti_default_derived_quantities():

@@ -86,6 +86,7 @@ def extract_contour(
     reference_percentile: float = 10.0,
     outlier_sigmas: float = 3.0,
     smooth_columns: int = 15,
+    min_shape_span_rad: float = np.radians(2.8),
     fallback_depth_m: float = 20.0,
 ) -> Contour:
     """Extract the contour of an object from its mask and the monocular depth.
@@ -123,6 +124,11 @@ def extract_contour(
         at 40 m) would otherwise set the low percentile ~1.3 sigma in front of the
         surface and bias d* toward the radar by as much; the object's shape varies
         slowly across columns and survives the filter.
+    min_shape_span_rad : float, optional
+        Objects narrower than this (two 1.4 degree beams of the 86-element array) get
+        a flat contour (all offsets 0): the radar cannot resolve their shape, and the
+        few columns of such an object are mostly monocular edge smear, whose clipped
+        offsets would move d* by up to the class extent.
     fallback_depth_m : float, optional
         Depth for columns without any finite monocular depth.
 
@@ -165,6 +171,9 @@ def extract_contour(
     smooth = _running_median(ranges, inlier, smooth_columns)
     reference = float(np.percentile(smooth[inlier], reference_percentile))
     offsets = np.clip(smooth - reference, -extent_m, extent_m)
+    azimuth = np.arctan2(points[inlier, 0], points[inlier, 1])
+    if np.ptp(azimuth) < min_shape_span_rad:
+        offsets = np.zeros_like(offsets)
     keep = _thin(points, ranges, azimuth_step_rad, max_points)
     return Contour(points[keep], cols_arr[keep], rows_arr[keep], inlier[keep], reference,
                    offsets[keep])

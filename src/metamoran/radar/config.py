@@ -15,7 +15,6 @@ Paper Sec. 7 ("Implementation"): the four range configurations of the evaluation
 
 from __future__ import annotations
 
-import json
 import math
 from dataclasses import dataclass, field, replace
 from os import PathLike
@@ -23,8 +22,14 @@ from pathlib import Path
 
 from ..constants import SPEED_OF_LIGHT_M_PER_S
 from ..errors import InputError
+from ..io.json_fields import is_finite_number, read_json_object
 
-__all__ = ["RadarConfig", "PRESETS", "preset", "read_mmwave_json"]
+__all__ = ["RadarConfig", "PRESETS", "preset", "read_mmwave_json", "IF_PASSBAND_FRACTION"]
+
+
+IF_PASSBAND_FRACTION = 0.9
+"""Complex-1x IF bandwidth of the AWR2243 as a fraction of the sample rate (TI SWRA553,
+"Programming Chirp Parameters in TI Radar Devices": IF bandwidth 0.9 x fs, complex mode)."""
 
 
 @dataclass(frozen=True)
@@ -142,6 +147,13 @@ class RadarConfig:
         return SPEED_OF_LIGHT_M_PER_S * self.sample_rate_hz / (2.0 * abs(self.slope_hz_per_s))
 
     @property
+    def if_passband_range_m(self) -> float:
+        """Range whose beat frequency sits at the IF filter's pass-band edge,
+        :data:`IF_PASSBAND_FRACTION` x :attr:`max_range_m`; farther returns are
+        attenuated by the AWR2243 decimation filter."""
+        return IF_PASSBAND_FRACTION * self.max_range_m
+
+    @property
     def velocity_resolution_mps(self) -> float:
         """lambda / (2 n_loops T_loop): the Doppler bin spacing in radial velocity."""
         return self.wavelength_m / (2.0 * self.n_loops * self.loop_period_s)
@@ -183,9 +195,7 @@ class RadarConfig:
             value = values[name]
             if kind is int and not (isinstance(value, int) and not isinstance(value, bool)):
                 raise InputError(path, f"radar.config.{name}", expected="integer", found=value)
-            if kind is float and not (
-                isinstance(value, int | float) and not isinstance(value, bool)
-            ):
+            if kind is float and not is_finite_number(value):
                 raise InputError(path, f"radar.config.{name}", expected="number", found=value)
             kwargs[name] = value
         order = values.get("tx_order")
@@ -280,9 +290,11 @@ PRESETS: dict[str, RadarConfig] = {
     "range-60m": _preset(slope_hz_per_s=25e12, sample_rate_hz=9.92e6, n_samples=512),
     # 30.0 cm, 120 m
     "range-120m": _preset(slope_hz_per_s=10e12, sample_rate_hz=8e6, n_samples=400),
-    # 60 cm to 320 m would need 533 > 512 samples, so this bucket trades 4 % of
-    # resolution: 62.5 cm bins to 319.7 m (digOutSampleRate is an integer in ksps).
-    "range-320m": _preset(slope_hz_per_s=5e12, sample_rate_hz=10.666e6, n_samples=512),
+    # 60 cm to 320 m: the paper's nominal pair (60 cm x 512 = 307 m) ignores the IF
+    # filter, which passes only 0.9 fs; to keep beat signals of targets out to 320 m in
+    # the pass band (the paper's 305 m car), the bins widen to 69.7 cm (356.9 m
+    # full-band range, 321 m in the IF pass band).
+    "range-320m": _preset(slope_hz_per_s=4.2e12, sample_rate_hz=10e6, n_samples=512),
 }
 """Named configurations: TI's default cascade profile and the paper's range buckets."""
 
@@ -319,14 +331,7 @@ def read_mmwave_json(path: str | PathLike) -> RadarConfig:
     hex string by some mmWave Studio versions; both forms are accepted.
     """
     path = Path(path)
-    try:
-        doc = json.loads(path.read_text())
-    except FileNotFoundError:
-        raise InputError(
-            path, "mmWave Studio configuration", expected="a file", found="missing"
-        ) from None
-    except (json.JSONDecodeError, UnicodeDecodeError) as exc:
-        raise InputError(path, "JSON", expected="valid JSON", found=str(exc)) from None
+    doc = read_json_object(path, "mmWave Studio configuration")
     devices = _get(doc, path, "mmWaveDevices", list)
     if not devices:
         raise InputError(path, "mmWaveDevices", expected="at least one device", found="[]")

@@ -35,7 +35,7 @@ import numpy as np
 
 from ..constants import SPEED_OF_LIGHT_M_PER_S
 from ..radar.array import AntennaArray, mmwcas_array
-from ..radar.config import RadarConfig
+from ..radar.config import IF_PASSBAND_FRACTION, RadarConfig
 from .link_budget import (
     DEFAULT_LINK_BUDGET,
     LinkBudget,
@@ -122,9 +122,6 @@ def quantize_int16(cube: np.ndarray) -> np.ndarray:
     return out
 
 
-IF_PASSBAND_FRACTION = 0.9
-"""Complex-1x IF bandwidth of the AWR2243 as a fraction of the sample rate
-(TI SWRA553, "Programming Chirp Parameters": IF bandwidth 0.9 x fs in complex mode)."""
 
 IF_STOPBAND_ATTENUATION_DB = 60.0
 """Attenuation of the AWR2243 decimation filter's stop band (beat frequencies >= fs),

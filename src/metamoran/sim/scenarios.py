@@ -16,10 +16,10 @@ Scenarios (:data:`SCENARIOS`):
     Sec. 9.3: a parked car at 60-90 m at a cluttered site (30 cm bins).
 ``long-range-moving``
     Sec. 9.3: a moving car, person or stop sign at 60-320 m among static clutter about
-    20 dB stronger than the target (30 cm bins to ~105 m, 60 cm beyond). Drawn
-    distances stop at ~278 m, where ``PRESETS["range-320m"]`` (319.8 m maximum range)
-    leaves the IF filter's pass band (0.9 fs); farther ``distance_m`` overrides are
-    simulated but attenuated by the filter, as on the real radar.
+    20 dB stronger than the target (30 cm bins to ~105 m, 70 cm beyond). Drawn
+    distances stop 3 m short of 88 % of ``PRESETS["range-320m"]``'s maximum range
+    (~311 m), inside the IF filter's pass band (0.9 fs); farther ``distance_m``
+    overrides are simulated but attenuated by the filter, as on the real radar.
 ``radar-only``
     Sec. 6.2 / 9.5: clutter-free (ground only), 2-20 m, 4.2 cm bins; no camera image.
 ``reflectivity``
