@@ -12,6 +12,7 @@ tangential), the model the paper's calibration removes (Sec. 7, "Calibration").
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass
 
 import cv2
@@ -161,6 +162,41 @@ def _undistort_pixels(uv_px: np.ndarray, camera: CameraModel) -> np.ndarray:
     return xy.reshape(-1, 2)
 
 
+@functools.lru_cache(maxsize=4)
+def _pixel_grid_rays(
+    k_bytes: bytes, dist_bytes: bytes, width: int, height: int, rotation_bytes: bytes
+) -> tuple[np.ndarray, np.ndarray]:
+    """Radar-frame unit rays and z gain of every pixel centre, row-major, read-only.
+
+    The iterative undistortion and rotation of ~1.25 M pixels cost about a second of CPU
+    and depend only on the camera model and the mounting rotation, so they are memoised
+    per model (keyed by the bytes of K, dist and R); identical to :func:`_rays_from_uv`
+    on the full pixel grid.
+    """
+    camera = CameraModel(
+        K=np.frombuffer(k_bytes).reshape(3, 3), dist=np.frombuffer(dist_bytes),
+        width=width, height=height,
+    )
+    u, v = np.meshgrid(np.arange(width), np.arange(height))
+    uv_px = np.stack([u.ravel(), v.ravel()], axis=1).astype(np.float64)
+    directions, z_per_unit_length = _rays_from_uv(
+        uv_px, camera, np.frombuffer(rotation_bytes).reshape(3, 3)
+    )
+    directions.setflags(write=False)
+    z_per_unit_length.setflags(write=False)
+    return directions, z_per_unit_length
+
+
+def _rays_from_uv(
+    uv_px: np.ndarray, camera: CameraModel, rotation: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
+    xy = _undistort_pixels(uv_px, camera)
+    rays_cam = np.concatenate([xy, np.ones((len(xy), 1))], axis=1)
+    norm = np.linalg.norm(rays_cam, axis=1)
+    rays_cam /= norm[:, None]
+    return rays_cam @ rotation.T, 1.0 / norm
+
+
 def pixel_rays(
     camera: CameraModel, extrinsics: Extrinsics, uv_px: np.ndarray | None = None
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -182,16 +218,15 @@ def pixel_rays(
     z_per_unit_length : ndarray, shape (N,)
         Camera-frame z gained per metre along each ray (to turn ray length into depth).
     """
-    if uv_px is None:
-        u, v = np.meshgrid(np.arange(camera.width), np.arange(camera.height))
-        uv_px = np.stack([u.ravel(), v.ravel()], axis=1).astype(np.float64)
-    xy = _undistort_pixels(uv_px, camera)
-    rays_cam = np.concatenate([xy, np.ones((len(xy), 1))], axis=1)
-    norm = np.linalg.norm(rays_cam, axis=1)
-    rays_cam /= norm[:, None]
     rotation = np.asarray(extrinsics.rotation, dtype=np.float64)
-    directions = rays_cam @ rotation.T
-    return np.asarray(extrinsics.translation_m, dtype=np.float64), directions, 1.0 / norm
+    if uv_px is None:
+        directions, z_per_unit_length = _pixel_grid_rays(
+            np.asarray(camera.K, dtype=np.float64).tobytes(), _distortion(camera).tobytes(),
+            int(camera.width), int(camera.height), np.ascontiguousarray(rotation).tobytes(),
+        )
+    else:
+        directions, z_per_unit_length = _rays_from_uv(uv_px, camera, rotation)
+    return np.asarray(extrinsics.translation_m, dtype=np.float64), directions, z_per_unit_length
 
 
 def unproject_pixels(
