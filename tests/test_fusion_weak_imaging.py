@@ -66,7 +66,7 @@ def test_occlusion_rule_takes_the_peak_behind_an_unknown_occluder():
     assert assessment.truncated and assessment.unknown_occluders == (2,)
     d = np.linspace(5, 20, 301)
     power = np.exp(-((d - 10.0) / 0.2) ** 2) + 0.3 * np.exp(-((d - 14.0) / 0.2) ** 2)
-    depth_m, _ = choose_peak(d, power, assessment, occluder_depth_m=10.2)  # far edge
+    depth_m, _ = choose_peak(d, power, assessment, occluder=(10.0, 10.2))
     assert abs(depth_m - 14.0) < 0.06
     depth_m, _ = choose_peak(d, power, OcclusionAssessment(False))
     assert abs(depth_m - 10.0) < 0.06

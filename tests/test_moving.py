@@ -46,15 +46,16 @@ def _alias_residual_mps(velocity_mps: float, config) -> float:
 @pytest.fixture(scope="module")
 def multi_target_scene():
     """Five movers (aliasing integers -4..+4), two static reflectors 20 dB stronger."""
-    movers = [
-        (100.0, -20.0, -11.5),
-        (150.0, -8.0, -6.5),
-        (200.0, 3.0, -2.0),
-        (250.0, 12.0, 3.6),
-        (300.0, 25.0, 11.8),
+    v_max = CONFIG_320M.max_velocity_mps
+    movers = [  # (range, azimuth, velocity = 2 m v_max + fraction of v_max)
+        (100.0, -20.0, 2 * -4 * v_max - 0.55 * v_max),
+        (150.0, -8.0, 2 * -2 * v_max - 0.8 * v_max),
+        (200.0, 3.0, 2 * -1 * v_max + 0.5 * v_max),
+        (250.0, 12.0, 2 * 1 * v_max + 0.65 * v_max),
+        (300.0, 25.0, 2 * 4 * v_max + 0.75 * v_max),
     ]
-    for _, _, v in movers:  # keep clear of the zero-Doppler guard and the bin edges
-        assert 0.4 < abs(_alias_residual_mps(v, CONFIG_320M)) < 1.2
+    for _, _, v in movers:  # keep clear of the zero-Doppler bin and the bin edges
+        assert 0.3 * v_max < abs(_alias_residual_mps(v, CONFIG_320M)) < 0.9 * v_max
     amplitude = 0.02
     targets = [_target(r, az, v, amplitude) for r, az, v in movers]
     targets += [_target(180.0, 3.0, 0.0, 10 * amplitude), _target(60.0, -5.0, 0.0, 10 * amplitude)]
@@ -70,7 +71,7 @@ def test_detects_every_aliased_mover_and_no_static_clutter(multi_target_scene):
     assert len(detections) == len(movers)
     for range_m, azimuth_deg, velocity_mps in movers:
         det = min(detections, key=lambda d: abs(d.range_m - range_m))
-        assert abs(det.range_m - range_m) < 0.3  # half a 62.5 cm bin
+        assert abs(det.range_m - range_m) < 0.3  # under half a range bin
         assert abs(math.degrees(det.azimuth_rad) - azimuth_deg) < 0.2
         assert abs(det.velocity_mps - velocity_mps) < 0.1  # aliasing integer right
         assert abs(math.degrees(det.elevation_rad)) < 3.0
@@ -81,7 +82,7 @@ def test_without_ambiguity_resolution_velocity_stays_aliased(multi_target_scene)
     movers, cube = multi_target_scene
     detections = detect_moving(cube, CONFIG_320M, ARRAY, resolve_ambiguity=False)
     det = min(detections, key=lambda d: abs(d.range_m - 300.0))
-    assert abs(det.velocity_mps - _alias_residual_mps(11.8, CONFIG_320M)) < 0.1
+    assert abs(det.velocity_mps - _alias_residual_mps(movers[-1][2], CONFIG_320M)) < 0.1
     assert abs(det.velocity_mps) <= CONFIG_320M.max_velocity_mps
 
 

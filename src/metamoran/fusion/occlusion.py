@@ -106,8 +106,9 @@ def choose_peak(
     power: np.ndarray,
     occlusion: OcclusionAssessment,
     *,
-    occluder_depth_m: float | None = None,
+    occluder: tuple[float, float] | None = None,
     margin_m: float = 0.3,
+    consistency_m: float = 1.0,
 ) -> tuple[float, str]:
     """d* with the foreground/background rule of Sec. 6.1.
 
@@ -116,29 +117,38 @@ def choose_peak(
     depths_m, power : ndarray
         P(d).
     occlusion : OcclusionAssessment
-    occluder_depth_m : float, optional
-        Far edge of the unknown occluder in front (ranged with its own contour).
+    occluder : (float, float), optional
+        ``(depth, far edge)`` of the unknown occluder in front, ranged with its own
+        contour.
     margin_m : float, optional
         The object is searched beyond the occluder's far edge plus this margin (the
         occluder's own range sidelobes and unresolved tail lie just behind its edge).
+    consistency_m : float, optional
+        The occluder's ranging is trusted only if it puts the occluder in front of, or
+        within this distance of, the strongest peak: an occluder "ranged" behind the
+        object's strongest return contradicts the masks (it is in front) and is ignored.
 
     Returns
     -------
     depth_m : float
     why : str
         The strongest peak without unknown adjacent instances; when the mask is cut by an
-        unknown occluder in front, the strongest candidate peak behind the occluder (the
-        farthest candidate if its depth is unknown); when the object hides an unknown
-        instance behind it, the closest candidate.
+        unknown occluder in front, the strongest peak behind the occluder (the farthest
+        candidate if it could not be ranged); when the object hides an unknown instance
+        behind it, the closest candidate.
     """
     best = float(depths_m[int(np.argmax(power))])
     if occlusion.unknown_occluders:
-        peaks = candidate_peaks(depths_m, power)
-        if occluder_depth_m is not None:
-            behind = depths_m > occluder_depth_m + margin_m
+        if occluder is not None:
+            occluder_depth, edge = occluder
+            if occluder_depth > best + consistency_m:
+                return best, (f"strongest peak (occluder ranged at {occluder_depth:.2f} m, "
+                              "behind it: inconsistent, ignored)")
+            behind = depths_m > edge + margin_m
             if np.any(behind):
                 depth = float(depths_m[behind][int(np.argmax(power[behind]))])
-                return depth, f"peak behind the occluder (ends at {occluder_depth_m:.2f} m)"
+                return depth, f"peak behind the occluder (ends at {edge:.2f} m)"
+        peaks = candidate_peaks(depths_m, power)
         return (float(peaks.max()) if peaks.size else best), "farther peak (mask truncated)"
     if occlusion.in_front_of and not occlusion.truncated:
         peaks = candidate_peaks(depths_m, power)

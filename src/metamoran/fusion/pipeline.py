@@ -312,7 +312,7 @@ def _range_object(
                         coherent=options.coherent)
     occluder_depth = _unknown_occluder_depth(capture, samples, channels, occlusion, grid,
                                              options)
-    depth, why = choose_peak(mf.depths_m, mf.power, occlusion, occluder_depth_m=occluder_depth)
+    depth, why = choose_peak(mf.depths_m, mf.power, occlusion, occluder=occluder_depth)
     depth = _refine_on_grid(mf, depth)
     score = _robust_z(mf.power, mf.power[int(np.argmin(np.abs(mf.depths_m - depth)))])
     result.confidence = float(1.0 / (1.0 + np.exp(-(score - options.detection_threshold) / 2)))
@@ -415,12 +415,18 @@ def _outside_span(contour: Contour, span: AngularSpan) -> Contour:
     return replace(contour, inlier=keep)
 
 
+_UNKNOWN_OCCLUDER_EXTENT_M = 1.0
+"""Largest depth extent credited to an unknown occluder (a shopping cart is ~0.8 m deep,
+paper Sec. 6.1's example); its monocular offsets beyond this are edge smear."""
+
+
 def _unknown_occluder_depth(capture, samples, channels, occlusion, grid, options):
     """Far edge of the unknown occluders in front, from their own contours' P(d).
 
-    Each occluder is ranged with its own contour; its footprint is the contiguous
-    region around its P(d) maximum above half the maximum (its depth extent as the
-    radar sees it). The object must lie behind the farthest footprint edge.
+    Each occluder is ranged with its own contour; its far edge is the farther of the
+    end of the contiguous region around its P(d) maximum above half the maximum and
+    its d* plus the 95th percentile of its contour offsets (its monocular depth
+    extent). The object must lie behind the farthest edge.
     """
     edges = []
     for occluder_id in occlusion.unknown_occluders:
@@ -433,8 +439,12 @@ def _unknown_occluder_depth(capture, samples, channels, occlusion, grid, options
         k = mf.best_index
         while k + 1 < above.size and above[k + 1]:
             k += 1
-        edges.append(float(mf.depths_m[k]))
-    return max(edges) if edges else None
+        # its own depth extent from the monocular shape (a cart's top, seen at radar
+        # elevation 0, runs from its front to its back)
+        extent = float(np.clip(np.percentile(contour.offsets_m[contour.inlier], 95), 0.0,
+                               _UNKNOWN_OCCLUDER_EXTENT_M))
+        edges.append((mf.best_depth_m, max(float(mf.depths_m[k]), mf.best_depth_m + extent)))
+    return max(edges, key=lambda e: e[1]) if edges else None
 
 
 def _refine_on_grid(mf: MatchedFilterResult, depth_m: float) -> float:
