@@ -266,7 +266,13 @@ def _check_cube(cube: np.ndarray, config: RadarConfig, array: AntennaArray) -> n
     return cube.astype(np.complex64, copy=False)
 
 
-def _beam_max_power(spectrum: np.ndarray, config: RadarConfig, array: AntennaArray) -> np.ndarray:
+def _beam_max_power(
+    spectrum: np.ndarray,
+    config: RadarConfig,
+    array: AntennaArray,
+    *,
+    elevated_rows: bool = True,
+) -> np.ndarray:
     """Coherent detection statistic: max over aliasing integers and azimuth beams.
 
     For each Doppler bin and each aliasing integer ``m`` the TDM phase is corrected,
@@ -276,11 +282,18 @@ def _beam_max_power(spectrum: np.ndarray, config: RadarConfig, array: AntennaArr
     range) cell, the largest beam power over ``m`` and azimuth. This equals
     beamforming every cell with all elevation-0 channels for every ``m`` and keeping
     the best, done with one FFT per ``m``; it is coherent over 144 channels, where a
-    sum of channel powers gains only about their square root.
+    sum of channel powers gains only about their square root. With ``elevated_rows``
+    the channels of the TX above the azimuth row (TX1-3, 1-6 half-wavelengths up) join
+    at their azimuth positions as if the target were at elevation 0 (192 channels,
+    +1.25 dB): at long range targets are within a degree of the horizon, where the
+    highest row's phase error is under 0.35 rad.
     """
     grid = array.virtual_grid_index
-    tx_rows = [t for t in range(array.n_tx) if np.all(grid[t, :, 1] == 0)]
-    positions = grid[..., 0] - min(grid[t, :, 0].min() for t in tx_rows)
+    row0 = [t for t in range(array.n_tx) if np.all(grid[t, :, 1] == 0)]
+    tx_rows = list(range(array.n_tx)) if elevated_rows else row0
+    positions = grid[..., 0] - min(grid[t, :, 0].min() for t in row0)
+    if positions[tx_rows].min() < 0:
+        raise ValueError("elevated virtual channels lie outside the azimuth row")
     n_fft = int(2 ** math.ceil(math.log2(positions[tx_rows].max() + 1)))
     n_doppler, _, _, n_range = spectrum.shape
     measured_mps = (np.arange(n_doppler) - n_doppler // 2) * config.velocity_resolution_mps

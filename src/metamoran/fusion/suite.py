@@ -81,6 +81,17 @@ def evaluate_capture(capture: Capture, *, options: PipelineOptions | None = None
             row["imaging_error_m"] = modified_hausdorff_m(obj.points_m, lidar)
             row["naive_imaging_error_m"] = _naive_imaging_error(obj, lidar)
         rows.append(row)
+    ranged = {obj.id for obj in result.objects}
+    for truth in capture.truth:
+        if truth.id not in ranged:  # no camera instance: every method fails
+            rows.append({
+                "capture": str(capture.root), "id": truth.id, "label": truth.label,
+                "truth_m": truth.depth_m, "los": truth.los, "status": "not_segmented",
+                "depth_m": None, "naive_m": None, "mono_m": None, "error_m": None,
+                "naive_error_m": None, "mono_error_m": None, "imaging_error_m": None,
+                "notes": ["object of interest has no segmentation instance"],
+                "time_s": result.timing_s.get("total"),
+            })
     return rows
 
 
