@@ -58,3 +58,32 @@ def test_bad_objects_option(bundle, tmp_path, capsys):
     path, _ = bundle
     assert main(["run", str(path), "--out", str(tmp_path / "o"), "--objects", "x"]) == 2
     assert "--objects" in capsys.readouterr().err
+
+
+def _result_of(path, out, *extra):
+    assert main(["run", str(path), "--out", str(out), "--no-figures", *extra]) == 0
+    return json.loads((out / "result.json").read_text())
+
+
+def test_radar_only_flag_forces_radar_only_mode(bundle, tmp_path, capsys):
+    path, _ = bundle
+    doc = _result_of(path, tmp_path / "ro", "--radar-only")
+    assert doc["mode"] == "radar_only"
+    assert all(o["label"] in ("car", "person/sign") for o in doc["objects"])
+    assert "radar-only mode: requested" in capsys.readouterr().err
+
+
+def test_dark_frame_enters_radar_only_mode(bundle, tmp_path, capsys):
+    import shutil
+
+    from PIL import Image
+
+    path, _ = bundle
+    dark = tmp_path / "dark"
+    shutil.copytree(path, dark)
+    image_name = json.loads((dark / "capture.json").read_text())["camera"]["image"]
+    image = np.asarray(Image.open(dark / image_name).convert("RGB"))
+    Image.fromarray((image // 40).astype(np.uint8)).save(dark / image_name)  # night
+    doc = _result_of(dark, tmp_path / "out")
+    assert doc["mode"] == "radar_only"
+    assert "radar-only mode" in capsys.readouterr().err

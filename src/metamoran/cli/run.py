@@ -28,10 +28,15 @@ import click
 @click.option("--depth-model", "depth_dir", default=None,
               type=click.Path(exists=True, file_okay=False, path_type=Path),
               help="Local monocular depth model, used when the capture has no mono_depth.")
+@click.option("--radar-only", is_flag=True,
+              help="Radar-only mode (paper Sec. 6.2) even when the camera is usable; it is "
+                   "entered by itself when the image, segmentation or depth is missing or "
+                   "the frame is dark, washed out or has no object of interest.")
 @click.option("--no-figures", is_flag=True, help="Write result.json only.")
 def command(capture: Path, out_dir: Path, object_ids: str | None, coherent: bool,
             no_clutter: bool, no_weak_bounds: bool, weak_bounds_path: Path | None,
-            segmenter_dir: Path | None, depth_dir: Path | None, no_figures: bool) -> None:
+            segmenter_dir: Path | None, depth_dir: Path | None, radar_only: bool,
+            no_figures: bool) -> None:
     """Range and image the objects of interest of CAPTURE; write OUT/result.json.
 
     Progress goes to stderr; the result follows CAPTURE_FORMAT.md ("Result file").
@@ -73,8 +78,11 @@ def command(capture: Path, out_dir: Path, object_ids: str | None, coherent: bool
         object_ids=ids, coherent=coherent, cancel_clutter=not no_clutter,
         use_weak_bounds=not no_weak_bounds,
         weak_bounds=load_bounds(weak_bounds_path) if weak_bounds_path else None,
+        radar_only=radar_only,
     )
     result = run_pipeline(loaded, options=options, progress=progress)
+    if result.mode == "radar_only":
+        progress(f"radar-only mode: {result.diagnostics.get('radar_only_reason')}")
     with atomic_directory(out_dir) as tmp:
         write_result(tmp / "result.json", result)
         if not no_figures:

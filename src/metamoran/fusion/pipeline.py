@@ -77,6 +77,8 @@ class PipelineOptions:
         ways while excluding the ground and near clutter a few metres from the radar,
         which otherwise out-shine a person at 50 m by 1/R^4. ``None``: search
         everything, as Algorithm 1 literally does.
+    radar_only : bool
+        Force the radar-only mode (paper Sec. 6.2) even when the camera is usable.
     """
 
     object_ids: tuple[int, ...] | None = None
@@ -90,6 +92,7 @@ class PipelineOptions:
     max_contour_points: int = 120
     detection_threshold: float = 6.0
     mono_window: tuple[float, float] | None = (0.4, 2.5)
+    radar_only: bool = False
 
 
 @dataclass
@@ -142,8 +145,9 @@ def run_pipeline(
         cube = _calibrated_cube(capture)
         channels = elevation_zero_channels(capture.array)
         samples = static_channel_data(cube, channels)
-    if not _has_vision(capture):
-        return _radar_only(capture, cube, timer, start)
+    reason = "requested (--radar-only)" if options.radar_only else _camera_failure(capture)
+    if reason is not None:
+        return _radar_only(capture, cube, timer, start, reason=reason)
     with timer.stage("vision_geometry"):
         targets = _targets(capture, options)
         spans = _instance_spans(capture)
@@ -189,9 +193,21 @@ def _calibrated_cube(capture: Capture) -> np.ndarray:
     return cube
 
 
-def _has_vision(capture: Capture) -> bool:
-    return all(x is not None for x in (capture.camera, capture.extrinsics,
-                                       capture.segmentation, capture.mono_depth_m))
+def _camera_failure(capture: Capture) -> str | None:
+    """Why the camera cannot guide the radar (Sec. 6.2), or None when it can: missing
+    camera products, or a dark / washed-out / featureless frame or a segmentation with
+    no object of interest (``radar_only.camera_failure_reason``)."""
+    missing = [name for name, value in (("camera", capture.camera),
+                                        ("extrinsics", capture.extrinsics),
+                                        ("segmentation", capture.segmentation),
+                                        ("mono depth", capture.mono_depth_m))
+               if value is None]
+    if missing:
+        return "no " + ", ".join(missing)
+    module = _optional("metamoran.fusion.radar_only")
+    if module is None or capture.image is None:
+        return None
+    return module.camera_failure_reason(capture.image, capture.segmentation)
 
 
 def _targets(capture: Capture, options: PipelineOptions) -> list[_Target]:
@@ -481,12 +497,15 @@ def _moving(capture: Capture, cube: np.ndarray, objects: list | None = None) -> 
     return list(module.moving_objects(capture, cube=cube, objects=objects))
 
 
-def _radar_only(capture: Capture, cube: np.ndarray, timer: _Timer, start: float):
+def _radar_only(capture: Capture, cube: np.ndarray, timer: _Timer, start: float, *,
+                reason: str):
     module = _optional("metamoran.fusion.radar_only")
     with timer.stage("radar_only"):
         objects = [] if module is None else list(module.run_radar_only(capture, cube=cube))
     with timer.stage("moving"):
         moving = _moving(capture, cube)
     timer.timing["total"] = time.perf_counter() - start
-    notes = {} if module is not None else {"note": "metamoran.fusion.radar_only not installed"}
+    notes = {"radar_only_reason": reason}
+    if module is None:
+        notes["note"] = "metamoran.fusion.radar_only not installed"
     return PipelineResult("radar_only", objects, moving, timer.timing, diagnostics=notes)
