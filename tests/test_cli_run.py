@@ -73,17 +73,27 @@ def test_radar_only_flag_forces_radar_only_mode(bundle, tmp_path, capsys):
     assert "radar-only mode: requested" in capsys.readouterr().err
 
 
-def test_dark_frame_enters_radar_only_mode(bundle, tmp_path, capsys):
+def test_night_frame_with_empty_segmentation_enters_radar_only_mode(bundle, tmp_path, capsys):
     import shutil
 
     from PIL import Image
 
+    from metamoran.io.segmentation import write_segmentation
+    from metamoran.types import Segmentation
+
     path, _ = bundle
-    dark = tmp_path / "dark"
-    shutil.copytree(path, dark)
-    image_name = json.loads((dark / "capture.json").read_text())["camera"]["image"]
-    image = np.asarray(Image.open(dark / image_name).convert("RGB"))
-    Image.fromarray((image // 40).astype(np.uint8)).save(dark / image_name)  # night
-    doc = _result_of(dark, tmp_path / "out")
+    night = tmp_path / "night"
+    shutil.copytree(path, night)
+    manifest = json.loads((night / "capture.json").read_text())
+    image = np.asarray(Image.open(night / manifest["camera"]["image"]).convert("RGB"))
+    Image.fromarray(np.zeros_like(image)).save(night / manifest["camera"]["image"])
+    write_segmentation(night / manifest["segmentation"], Segmentation(()))  # found nothing
+    doc = _result_of(night, tmp_path / "out")
     assert doc["mode"] == "radar_only"
-    assert "radar-only mode" in capsys.readouterr().err
+    assert "radar-only mode: dark frame" in capsys.readouterr().err
+
+
+def test_given_segmentation_is_trusted_on_a_dark_frame(bundle, tmp_path):
+    path, _ = bundle  # the fixture's frame is nearly black, its segmentation holds a person
+    doc = _result_of(path, tmp_path / "out")
+    assert doc["mode"] == "fusion"

@@ -30,6 +30,7 @@ import numpy as np
 from ..types import OBJECT_LABELS, Capture, Instance
 from .baselines import monocular_depth, naive_fusion_depth
 from .clutter import CleanResult, cancel_clutter, cancel_peaks
+from .consistency import BAND_BELOW_BOUND_DB, class_consistent_power
 from .contour import CLASS_EXTENT_M, Contour, extract_contour
 from .geometry import AngularSpan, angular_span
 from .heatmap import Heatmap, range_azimuth_heatmap
@@ -79,6 +80,11 @@ class PipelineOptions:
         everything, as Algorithm 1 literally does.
     radar_only : bool
         Force the radar-only mode (paper Sec. 6.2) even when the camera is usable.
+    class_consistency : bool
+        Set aside P(d) peaks whose in-span strength is above the class bound or (for an
+        object whose mask is not cut by an occluder) more than 25 dB below it
+        (:mod:`metamoran.fusion.consistency`, Sec. 4.3) before the peak choice; needs
+        the weak bounds.
     """
 
     object_ids: tuple[int, ...] | None = None
@@ -93,6 +99,7 @@ class PipelineOptions:
     detection_threshold: float = 6.0
     mono_window: tuple[float, float] | None = (0.4, 2.5)
     radar_only: bool = False
+    class_consistency: bool = True
 
 
 @dataclass
@@ -194,9 +201,13 @@ def _calibrated_cube(capture: Capture) -> np.ndarray:
 
 
 def _camera_failure(capture: Capture) -> str | None:
-    """Why the camera cannot guide the radar (Sec. 6.2), or None when it can: missing
-    camera products, or a dark / washed-out / featureless frame or a segmentation with
-    no object of interest (``radar_only.camera_failure_reason``)."""
+    """Why the camera cannot guide the radar (Sec. 6.2), or None when it can.
+
+    Missing camera products, or a segmentation with no usable object of interest; the
+    reason then names what went wrong with the frame when it can tell (dark, washed
+    out, featureless: ``radar_only.camera_failure_reason``). A segmentation that does
+    hold objects of interest is trusted whatever the frame looks like.
+    """
     missing = [name for name, value in (("camera", capture.camera),
                                         ("extrinsics", capture.extrinsics),
                                         ("segmentation", capture.segmentation),
@@ -204,10 +215,13 @@ def _camera_failure(capture: Capture) -> str | None:
                if value is None]
     if missing:
         return "no " + ", ".join(missing)
-    module = _optional("metamoran.fusion.radar_only")
-    if module is None or capture.image is None:
+    if any(inst.label in OBJECT_LABELS and inst.mask.any()
+           for inst in capture.segmentation.instances):
         return None
-    return module.camera_failure_reason(capture.image, capture.segmentation)
+    module = _optional("metamoran.fusion.radar_only")
+    reason = None if module is None else module.camera_failure_reason(
+        capture.image, capture.segmentation)
+    return reason or "segmentation holds no object of interest"
 
 
 def _targets(capture: Capture, options: PipelineOptions) -> list[_Target]:
@@ -328,11 +342,27 @@ def _range_object(
                         coherent=options.coherent)
     occluder_depth = _unknown_occluder_depth(capture, samples, channels, occlusion, grid,
                                              options)
-    depth, why = choose_peak(mf.depths_m, mf.power, occlusion, occluder=occluder_depth)
+    after = range_azimuth_heatmap(samples, config, channels, element_spacing_m=spacing)
+    power = mf.power
+    if bound is not None and options.class_consistency:
+        # a mask cut by an occluder: part of the object is hidden from the radar too,
+        # so only the upper bound applies (its strength can be far below the class's)
+        band_db = np.inf if occlusion.truncated else BAND_BELOW_BOUND_DB
+        power, consistency = class_consistent_power(
+            mf.depths_m, mf.power, after, target.span, bound, band_db=band_db,
+            half_width_m=config.range_resolution_m)
+        result.diagnostics["consistency"] = consistency
+        rejected = consistency.depths_m[~consistency.consistent]
+        if rejected.size and np.any(consistency.consistent):
+            result.notes.append(f"{rejected.size} P(d) peaks inconsistent with the "
+                                f"{inst.label} strength bound set aside")
+    depth, why = choose_peak(mf.depths_m, power, occlusion, occluder=occluder_depth)
     depth = _refine_on_grid(mf, depth)
     score = _robust_z(mf.power, mf.power[int(np.argmin(np.abs(mf.depths_m - depth)))])
     result.confidence = float(1.0 / (1.0 + np.exp(-(score - options.detection_threshold) / 2)))
-    result.diagnostics.update({"matched_filter": mf, "score": score, "span": target.span})
+    result.diagnostics.update({"matched_filter": mf, "score": score, "span": target.span,
+                               "samples": samples, "occlusion": occlusion,
+                               "occluder_depth_m": occluder_depth})
     if score < options.detection_threshold:
         result.status = "occluded" if occlusion.truncated else "not_found"
         result.notes.append(f"no significant P(d) peak (z = {score:.1f} < "
@@ -341,7 +371,6 @@ def _range_object(
     result.status, result.depth_m = "ok", float(depth)
     result.notes.append(why)
     extent = CLASS_EXTENT_M.get(inst.label, 3.0)
-    after = range_azimuth_heatmap(samples, config, channels, element_spacing_m=spacing)
     z_plane = float(np.median(contour.points_m[contour.inlier, 2]))
     sparse = sparse_radar_points(after, target.span, depth, extent_m=extent,
                                  elevation_z_m=z_plane)
