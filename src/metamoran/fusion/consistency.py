@@ -29,25 +29,29 @@ from .weak import ClassBound
 
 __all__ = ["ClassConsistency", "class_consistent_power"]
 
-BAND_BELOW_BOUND_DB = 25.0
-"""Weakest strength, below the class bound, still credited to an object of the class.
+BAND_BELOW_BOUND_DB = 20.0
+"""Weakest strength, below the class bound, still credited to a fully visible object.
 
 The bound is the 0.99 quantile of the class's LOS peak strengths plus a 6 dB margin
-(shipped table, ``weak_reflection_bounds.json``), so LOS objects lie ~6-15 dB under it;
-the measured simulated LOS objects of notes/fusion-accuracy.md lie 4.7-11 dB under it
-and partly hidden ones 10-28 dB. 25 dB leaves ~10 dB for aspect / RCS spread (a person's
-RCS spans about -10 to 0 dBsm; a car's ~10 dB with aspect) and partial occlusion."""
+(shipped table, ``weak_reflection_bounds.json``), so LOS objects lie a few dB to ~15 dB
+under it (RCS spread with aspect: ~10 dB for a car or a person). Measured on the
+simulated development captures (seeds 1 and 11, notes/fusion-accuracy.md): the true
+peaks of the 10 objects whose masks were not cut lay 4.7-17.1 dB under the bound; the
+clutter peaks that won before lay 22-28 dB under it. Objects whose mask is cut by an
+occluder get no lower limit (part of them is hidden from the radar too)."""
 
 
 @dataclass(frozen=True)
 class ClassConsistency:
     """Candidates of P(d) and their strength relative to the class bound.
 
-    ``depths_m`` (K,) candidate depths, ``relative_db`` (K,) heatmap strength minus the
-    bound at that depth, ``consistent`` (K,) within ``[-band_db, 0]``.
+    ``depths_m`` (K,) candidate depths, ``power`` (K,) P(d) there, ``relative_db`` (K,)
+    heatmap strength minus the bound at that depth, ``consistent`` (K,) within
+    ``[-band_db, 0]``.
     """
 
     depths_m: np.ndarray
+    power: np.ndarray
     relative_db: np.ndarray
     consistent: np.ndarray
 
@@ -108,12 +112,14 @@ def class_consistent_power(
         half_width_m = float(heatmap.range_m[1] - heatmap.range_m[0])
     if candidates.size == 0 or not np.any(columns):
         empty = np.zeros(0)
-        return power, ClassConsistency(empty, empty, np.zeros(0, bool))
-    strength = np.array([_strength(heatmap, columns, d, half_width_m)
+        return power, ClassConsistency(empty, empty, empty, np.zeros(0, bool))
+    in_span = heatmap.magnitude[:, columns]
+    strength = np.array([_strength(in_span, heatmap.range_m, d, half_width_m)
                          for d in candidates])
     relative_db = 20 * np.log10(np.maximum(strength, 1e-30) / bound.magnitude(candidates))
     consistent = (relative_db <= 0.0) & (relative_db >= -band_db)
-    result = ClassConsistency(candidates, relative_db, consistent)
+    at = power[np.searchsorted(depths_m, candidates).clip(0, depths_m.size - 1)]
+    result = ClassConsistency(candidates, at, relative_db, consistent)
     if not np.any(consistent):
         return power, result
     near = np.zeros(depths_m.shape, bool)
@@ -122,8 +128,10 @@ def class_consistent_power(
     return np.where(near, power, 0.0), result
 
 
-def _strength(heatmap: Heatmap, columns: np.ndarray, depth_m: float, half_m: float) -> float:
-    rows = np.abs(heatmap.range_m - depth_m) <= half_m
+def _strength(in_span: np.ndarray, range_m: np.ndarray, depth_m: float, half_m: float) -> float:
+    """Largest in-span magnitude within ``half_m`` of ``depth_m`` (the nearest row if none)."""
+    distance = np.abs(range_m - depth_m)
+    rows = distance <= half_m
     if not np.any(rows):
-        rows = np.abs(heatmap.range_m - depth_m) == np.min(np.abs(heatmap.range_m - depth_m))
-    return float(heatmap.magnitude[np.ix_(rows, columns)].max())
+        rows = distance == distance.min()
+    return float(in_span[rows].max())

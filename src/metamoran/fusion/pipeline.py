@@ -82,7 +82,7 @@ class PipelineOptions:
         Force the radar-only mode (paper Sec. 6.2) even when the camera is usable.
     class_consistency : bool
         Set aside P(d) peaks whose in-span strength is above the class bound or (for an
-        object whose mask is not cut by an occluder) more than 25 dB below it
+        object whose mask is not cut by an occluder) more than 20 dB below it
         (:mod:`metamoran.fusion.consistency`, Sec. 4.3) before the peak choice; needs
         the weak bounds.
     """
@@ -343,13 +343,13 @@ def _range_object(
     occluder_depth = _unknown_occluder_depth(capture, samples, channels, occlusion, grid,
                                              options)
     after = range_azimuth_heatmap(samples, config, channels, element_spacing_m=spacing)
-    power = mf.power
+    power = _without_edge_slopes(mf.power)
     if bound is not None and options.class_consistency:
         # a mask cut by an occluder: part of the object is hidden from the radar too,
         # so only the upper bound applies (its strength can be far below the class's)
         band_db = np.inf if occlusion.truncated else BAND_BELOW_BOUND_DB
         power, consistency = class_consistent_power(
-            mf.depths_m, mf.power, after, target.span, bound, band_db=band_db,
+            mf.depths_m, power, after, target.span, bound, band_db=band_db,
             half_width_m=config.range_resolution_m)
         result.diagnostics["consistency"] = consistency
         rejected = consistency.depths_m[~consistency.consistent]
@@ -490,6 +490,26 @@ def _unknown_occluder_depth(capture, samples, channels, occlusion, grid, options
                                _UNKNOWN_OCCLUDER_EXTENT_M))
         edges.append((mf.best_depth_m, max(float(mf.depths_m[k]), mf.best_depth_m + extent)))
     return max(edges, key=lambda e: e[1]) if edges else None
+
+
+def _without_edge_slopes(power: np.ndarray) -> np.ndarray:
+    """P(d) with the monotone runs falling away from both ends of the grid set to 0.
+
+    A maximum at an end of the search interval is the flank of a reflector outside it
+    (an occluder in front of the monocular window, the ground near the radar), not a
+    peak: d* is an interior local maximum. Unchanged when nothing interior is left.
+    """
+    rising = np.diff(power) > 0
+    if not rising.any() or rising.all():
+        return power
+    first = int(np.argmax(rising))  # end of the run falling from the lower edge
+    last = power.size - 1 - int(np.argmax(~rising[::-1]))  # start of the run rising to the top
+    if first >= last:
+        return power
+    out = power.copy()
+    out[:first] = 0.0
+    out[last + 1:] = 0.0
+    return out
 
 
 def _refine_on_grid(mf: MatchedFilterResult, depth_m: float) -> float:

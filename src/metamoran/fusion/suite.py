@@ -63,8 +63,13 @@ def evaluate_capture(capture: Capture, *, options: PipelineOptions | None = None
     options = replace(options, object_ids=tuple(t.id for t in capture.truth))
     result = run_pipeline(capture, options=options)
     rows = []
-    for obj in result.objects:
-        truth = next(t for t in capture.truth if t.id == obj.id)
+    # radar-only mode (no object of interest segmented) numbers its own detections:
+    # their ids are not instance ids, so they are not matched to the truth objects
+    fused = result.objects if result.mode == "fusion" else []
+    for obj in fused:
+        truth = next((t for t in capture.truth if t.id == obj.id), None)
+        if truth is None:
+            continue
         lidar = object_lidar_points(capture, obj.id)
         row = {
             "capture": str(capture.root), "id": obj.id, "label": obj.label,
@@ -81,7 +86,7 @@ def evaluate_capture(capture: Capture, *, options: PipelineOptions | None = None
             row["imaging_error_m"] = modified_hausdorff_m(obj.points_m, lidar)
             row["naive_imaging_error_m"] = _naive_imaging_error(obj, lidar)
         rows.append(row)
-    ranged = {obj.id for obj in result.objects}
+    ranged = {row["id"] for row in rows}
     for truth in capture.truth:
         if truth.id not in ranged:  # no camera instance: every method fails
             rows.append({
