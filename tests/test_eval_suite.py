@@ -36,7 +36,7 @@ def test_stratum_label_is_the_label_the_simulator_builds(scenario, index):
     spec = next(s for s in paper_suite() if s["scenario"] == scenario and s["index"] == index)
     scene = make_scene(scenario, seed=spec["seed"], index=index)
     target = next(o for o in scene.objects if o.instance_id == scene.meta["target_id"])
-    assert spec["stratum"] == f"{scenario}/{target.label}"
+    assert spec["stratum"].split("/")[:2] == [scenario, target.label]
 
 
 def test_stratified_subset_represents_every_stratum_in_proportion():
@@ -46,8 +46,11 @@ def test_stratified_subset_represents_every_stratum_in_proportion():
     assert len(subset) == 60
     counts = Counter(s["stratum"] for s in subset)
     assert set(counts) == set(strata)
-    # the biggest stratum (reflectivity: 27 of 398 per class) gets more than a small one
-    assert counts["reflectivity/car"] > counts["orientation/stop sign"]
+    # a big stratum (depth-los: 24-25 of 398 per class) gets more than a small one
+    assert counts["depth-los/car"] > counts["orientation/stop sign"]
+    # every reflectivity class has its 10 m and 50 m scenes (the paper's 10 -> 50 m ratio)
+    for label in ("car", "person", "stop sign"):
+        assert counts[f"reflectivity/{label}/10m"] and counts[f"reflectivity/{label}/50m"]
     assert subset == stratified_subset(specs, 60)  # deterministic
     spread = [s["index"] for s in subset if s["stratum"] == "depth-los/car"]
     assert max(spread) - min(spread) > 30  # spread over the stratum, not its first scenes

@@ -65,6 +65,13 @@ SUITES = {"paper": PAPER_SUITE}
 """Named suites of :func:`paper_suite` (``metamoran eval --suite``)."""
 
 
+def _reflectivity_distance_m(index: int) -> float:
+    """Distance of reflectivity scene ``index`` (as ``sim.scenarios`` assigns it)."""
+    from ..sim.scenarios import REFLECTIVITY_DISTANCES_M
+
+    return float(REFLECTIVITY_DISTANCES_M[index % len(REFLECTIVITY_DISTANCES_M)])
+
+
 def _label_of(scenario: str, index: int) -> str:
     """The target class a scenario gives scene ``index`` (sim.scenarios' cycling)."""
     if scenario == "long-range-static":
@@ -91,7 +98,8 @@ def paper_suite(*, seed: int = 0, suite: str = "paper") -> list[dict]:
     Returns
     -------
     list of dict
-        ``{"scenario", "seed", "index", "stratum"}`` with stratum ``scenario/label``.
+        ``{"scenario", "seed", "index", "stratum"}`` with stratum ``scenario/label``
+        (``reflectivity/label/<distance>m`` for the reflectivity microbenchmark).
     """
     if suite not in SUITES:
         raise ValueError(f"unknown suite {suite!r}; expected one of {', '.join(SUITES)}")
@@ -99,8 +107,12 @@ def paper_suite(*, seed: int = 0, suite: str = "paper") -> list[dict]:
     for part in SUITES[suite]:
         for index in range(part.n_scenes):
             label = _label_of(part.scenario, index)
+            stratum = f"{part.scenario}/{label}"
+            if part.scenario == "reflectivity":
+                # the 10 -> 50 m ratio needs every distance in any subset
+                stratum += f"/{_reflectivity_distance_m(index):g}m"
             specs.append({"scenario": part.scenario, "seed": int(seed), "index": index,
-                          "stratum": f"{part.scenario}/{label}"})
+                          "stratum": stratum})
     return specs
 
 
