@@ -24,17 +24,16 @@ resolution, car vs person/sign by bounding-box size).
 
 from __future__ import annotations
 
-import json
 import math
 from dataclasses import dataclass, field
 from importlib import resources
 from os import PathLike
-from pathlib import Path
 
 import numpy as np
 from sklearn.cluster import DBSCAN
 
 from ..errors import InputError
+from ..io.json_fields import read_json_object
 from ..radar.array import AntennaArray
 from ..radar.beamforming.fft import FFTBeamformer
 from ..radar.cfar import cfar_2d, find_peaks
@@ -251,25 +250,12 @@ def _none_to_inf(value: object) -> float:
 def load_radar_only_classifier(path: str | PathLike | None = None) -> RadarOnlyClassifier:
     """Read a classifier file; default the packaged ``data/radar_only_classifier.json``."""
     if path is None:
-        resource = resources.files("metamoran").joinpath("data/radar_only_classifier.json")
-        where = str(resource)
-        try:
-            text = resource.read_text()
-        except FileNotFoundError:
-            raise InputError(where, "radar-only classifier", expected="a file",
-                             found="missing (run python -m metamoran.fusion.radar_only_fit)"
-                             ) from None
-    else:
-        where = str(path)
-        try:
-            text = Path(path).read_text()
-        except FileNotFoundError:
-            raise InputError(where, "radar-only classifier", expected="a file",
-                             found="missing") from None
-    try:
-        doc = json.loads(text)
-    except json.JSONDecodeError as exc:
-        raise InputError(where, "JSON", expected="valid JSON", found=str(exc)) from None
+        path = resources.files("metamoran").joinpath("data/radar_only_classifier.json")
+        if not path.is_file():
+            raise InputError(path, "radar-only classifier", expected="a file",
+                             found="missing (run python -m metamoran.fusion.radar_only_fit)")
+    where = str(path)
+    doc = read_json_object(where, "radar-only classifier")
     return RadarOnlyClassifier.from_dict(doc, path=where)
 
 

@@ -23,7 +23,6 @@ distance, 81 LOS settings).
 
 from __future__ import annotations
 
-import json
 from collections.abc import Iterable
 from dataclasses import dataclass
 from importlib import resources
@@ -33,6 +32,7 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import InputError
+from ..io.json_fields import read_json_object
 
 __all__ = ["ClassBound", "WeakBounds", "fit_bounds", "load_bounds", "write_bounds"]
 
@@ -152,19 +152,9 @@ def write_bounds(path: str | PathLike, bounds: WeakBounds) -> Path:
 def load_bounds(path: str | PathLike | None = None) -> WeakBounds:
     """Read a bounds table; ``None`` reads the shipped one."""
     if path is None:
-        ref = resources.files("metamoran").joinpath("data/weak_reflection_bounds.json")
-        text, where = ref.read_text(), str(ref)
-    else:
-        where = str(path)
-        try:
-            text = Path(path).read_text()
-        except FileNotFoundError:
-            raise InputError(path, "weak-reflection bounds", expected="a file",
-                             found="missing") from None
-    try:
-        doc = json.loads(text)
-    except json.JSONDecodeError as exc:
-        raise InputError(where, "JSON", expected="valid JSON", found=str(exc)) from None
+        path = resources.files("metamoran").joinpath("data/weak_reflection_bounds.json")
+    where = str(path)
+    doc = read_json_object(where, "weak-reflection bounds")
     if doc.get("format") != FORMAT or doc.get("version") != VERSION:
         raise InputError(where, "format/version", expected=f"{FORMAT} v{VERSION}",
                          found=f"{doc.get('format')} v{doc.get('version')}")

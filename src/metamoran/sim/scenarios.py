@@ -309,18 +309,28 @@ def _default_yaw(label: str, rng: np.random.Generator) -> float:
     return float(rng.uniform(0, 2 * np.pi))
 
 
-def _depth(rng, *, index, label, distance_m, yaw_rad, meta, partial: bool) -> Scene:
-    label = label or _LABELS[index % 3]
-    distance = float(distance_m if distance_m is not None else rng.uniform(3.0, 58.0))
-    azimuth = rng.uniform(-np.deg2rad(22), np.deg2rad(22))
-    xy = distance * np.array([np.sin(azimuth), np.cos(azimuth)])
-    preset = preset_for_range(distance + _target_extent_m(label))
+def _static_target(rng, *, label: str, distance_m: float, max_azimuth_deg: float,
+                   yaw_rad: float | None):
+    """A scene builder holding the static target at ``distance_m``, at a random azimuth
+    within +-``max_azimuth_deg`` (and a random yaw unless given), on the preset that
+    covers it. Returns ``(builder, target_id, target_xy, preset)``."""
+    azimuth = rng.uniform(-np.deg2rad(max_azimuth_deg), np.deg2rad(max_azimuth_deg))
+    xy = distance_m * np.array([np.sin(azimuth), np.cos(azimuth)])
+    preset = preset_for_range(distance_m + _target_extent_m(label))
     lam = PRESETS[preset].wavelength_m
     yaw = _default_yaw(label, rng) if yaw_rad is None else float(yaw_rad)
     b = _SceneBuilder(lam, rng, xy)
     target_id = b.take_id()
     b.add(_target(label, target_id, _ground_point(*xy), yaw_rad=yaw, velocity_mps=None,
                   lam=lam, rng=rng))
+    return b, target_id, xy, preset
+
+
+def _depth(rng, *, index, label, distance_m, yaw_rad, meta, partial: bool) -> Scene:
+    label = label or _LABELS[index % 3]
+    distance = float(distance_m if distance_m is not None else rng.uniform(3.0, 58.0))
+    b, target_id, xy, preset = _static_target(rng, label=label, distance_m=distance,
+                                              max_azimuth_deg=22.0, yaw_rad=yaw_rad)
     site = ("parking-lot", "roadside")[(index // 3) % 2]
     b.target_xy = xy
     if partial:
@@ -358,15 +368,8 @@ def _depth_plos(rng, **kw) -> Scene:
 def _long_range_static(rng, *, index, label, distance_m, yaw_rad, meta) -> Scene:
     label = label or "car"
     distance = float(distance_m if distance_m is not None else rng.uniform(60.0, 90.0))
-    azimuth = rng.uniform(-np.deg2rad(15), np.deg2rad(15))
-    xy = distance * np.array([np.sin(azimuth), np.cos(azimuth)])
-    preset = preset_for_range(distance + _target_extent_m(label))
-    lam = PRESETS[preset].wavelength_m
-    yaw = _default_yaw(label, rng) if yaw_rad is None else float(yaw_rad)
-    b = _SceneBuilder(lam, rng, xy)
-    target_id = b.take_id()
-    b.add(_target(label, target_id, _ground_point(*xy), yaw_rad=yaw, velocity_mps=None,
-                  lam=lam, rng=rng))
+    b, target_id, _, preset = _static_target(rng, label=label, distance_m=distance,
+                                             max_azimuth_deg=15.0, yaw_rad=yaw_rad)
     site = ("parking-lot", "roadside")[index % 2]
     (_parking_lot if site == "parking-lot" else _roadside)(
         b, max_range_m=PRESETS[preset].max_range_m)
