@@ -5,7 +5,8 @@ per-scene simulation cost of the evaluation (issue 6, ``simulate_eval_scene[...]
 192 channels, 256 samples, 64 loops; TI's default profile), one frame with thermal noise
 and int16 quantisation. Target: <= 2 s on the 2-core development machine. Baseline: the
 literal sum of K x C x N complex exponentials on a 1/16 subset of the channels, scaled
-up by 16 (what the matrix-product Taylor synthesis replaces).
+up by 16 (what ``_sum_tones`` replaces: a finufft type-1 transform per channel for
+static tones, series matrix products, direct or low-rank, for moving ones).
 """
 
 from __future__ import annotations
