@@ -8,11 +8,16 @@ import pytest
 from fixtures.point_targets import PointTarget, point_target_cube
 from metamoran.constants import SPEED_OF_LIGHT_M_PER_S
 from metamoran.fusion.clutter import (
+    _level_above_floor,
+    _points_on_plane,
     _refine_peak,
     _refine_peaks,
     _refinement_reach_bins,
     _select_peaks,
+    _select_peaks_in_region,
     _select_peaks_literal,
+    _strongest_separated,
+    _strongest_separated_fast,
     cancel_clutter,
     cancel_peaks,
     cancel_peaks_literal,
@@ -21,6 +26,7 @@ from metamoran.fusion.clutter import (
 from metamoran.fusion.geometry import AngularSpan
 from metamoran.fusion.heatmap import Heatmap, range_azimuth_heatmap, ula_elements
 from metamoran.fusion.template import (
+    carrier_phase_rad,
     elevation_zero_channels,
     range_spectrum,
     range_spectrum_bands,
@@ -200,3 +206,126 @@ def test_beamformer_equals_direct_heatmap():
         np.testing.assert_allclose(heatmap.values, (np.conj(steering) @ spectrum).T,
                                    rtol=1e-12, atol=1e-12 * np.abs(spectrum).max())
         assert heatmap.noise_floor() == np.median(np.abs(heatmap.values))
+
+
+@pytest.mark.parametrize("density", [0.001, 0.5])
+def test_select_peaks_in_region_equals_literal(density):
+    """The quotient formed on the region's columns only == the literal full-heatmap
+    selection, for every threshold shape cancel_peaks accepts."""
+    rng = np.random.default_rng(3)
+    values = rng.rayleigh(size=(96, 64)) * (1 + 1j)
+    values[10:13, 20:23] = 7.0  # a plateau
+    heatmap = Heatmap(values, np.arange(96.0), np.linspace(-0.9, 0.9, 64))
+    magnitude = heatmap.magnitude
+    scale = np.quantile(magnitude, 1 - density)
+    levels = [np.asarray(scale), np.full((96, 1), scale), np.full(64, scale),
+              scale * rng.uniform(0.5, 1.5, size=(96, 64)),
+              np.where(np.arange(96)[:, None] % 3 == 0, scale, np.inf),
+              scale * rng.uniform(0.5, 1.5, size=(1, 64))]
+    for cells in (rng.uniform(size=64) > 0.2, np.arange(64) < 10, np.zeros(64, bool)):
+        for level in levels:
+            for k in (1, 16, 1000):
+                literal = _select_peaks_literal(heatmap, magnitude / np.maximum(level, 1e-30),
+                                                cells, k, 40.0)
+                assert _select_peaks_in_region(heatmap, np.maximum(level, 1e-30), cells,
+                                               k, 40.0) == literal
+
+
+def test_level_above_floor_equals_max():
+    """The median skipped only when it cannot exceed the level: the same maximum."""
+    rng = np.random.default_rng(5)
+    for trial in range(200):
+        values = rng.rayleigh(size=(16, 8)) * np.exp(1j * rng.uniform(0, 6, (16, 8)))
+        heatmap = Heatmap(values, np.arange(16.0), np.linspace(-0.9, 0.9, 8))
+        snr = 10 ** (12 / 20)
+        median = float(np.median(heatmap.magnitude))
+        # levels on both sides of median * snr, some within a few ulp of it
+        level = median * snr * (1 + rng.choice([-1, 1]) * rng.choice([1e-16, 1e-9, 0.3]))
+        if trial % 7 == 0:
+            level = median * snr
+        if trial % 11 == 0:
+            level = 0.0
+        assert _level_above_floor(heatmap, level, snr) == max(level, median * snr)
+
+
+def test_points_on_plane_equals_point_on_plane():
+    rng = np.random.default_rng(6)
+    range_m, sin_az = rng.uniform(0.5, 60, (7, 5)), rng.uniform(-0.999, 0.999, (7, 5))
+    np.testing.assert_array_equal(
+        _points_on_plane(range_m, sin_az),
+        point_on_plane(range_m.reshape(-1), sin_az.reshape(-1)).reshape(7, 5, 3))
+
+
+def _refine_peaks_previous(spectrum, config, channels, *, range_m, sin_azimuth,
+                           range_step_m, sin_step, coarse_rounds=6):
+    """The previous vectorised refinement, written out (point_on_plane, one parabola
+    call per direction)."""
+    r, u = np.array(range_m, float), np.array(sin_azimuth, float)
+    dr, du = float(range_step_m), float(sin_step)
+    offsets = np.array([-1.0, 0.0, 1.0])
+    n = r.size
+    for _ in range(coarse_rounds):
+        rr = np.broadcast_to((r[:, None] + offsets * dr)[:, :, None], (n, 3, 3))
+        uu = np.broadcast_to(np.clip(u[:, None] + offsets * du, -0.999, 0.999)[:, None, :],
+                             (n, 3, 3))
+        delays = round_trip_delays_s(point_on_plane(rr.reshape(-1), uu.reshape(-1)),
+                                     channels).reshape(n, 9, -1)
+        values = spectrum.at_delay(delays) * np.exp(-1j * carrier_phase_rad(delays, config))
+        score = np.abs(values.sum(axis=-1)).reshape(n, 3, 3)
+        steps = []
+        for scores in (score[:, :, 1], score[:, 1, :]):
+            left, centre, right = scores.T
+            curvature = left - 2 * centre + right
+            with np.errstate(divide="ignore", invalid="ignore"):
+                vertex = np.clip(0.5 * (left - right) / curvature, -1.0, 1.0)
+            steps.append(np.where(curvature >= 0, np.sign(right - left), vertex))
+        r += dr * steps[0]
+        u += du * steps[1]
+        dr *= 0.4
+        du *= 0.4
+    return r, np.clip(u, -0.999, 0.999)
+
+
+def test_refine_peaks_equals_previous_version():
+    """The leaner grid construction and merged parabola call change nothing: the same
+    refined points to the bit, at the scene's reflectors and from arbitrary starts, on
+    the full and the banded spectrum."""
+    config, array, channels, samples = _clutter_scene()
+    heatmap = range_azimuth_heatmap(samples, config, channels,
+                                    element_spacing_m=array.element_spacing_m, n_angles=256)
+    full = range_spectrum(samples, config, pad=32)
+    steps = dict(range_step_m=heatmap.range_m[1] - heatmap.range_m[0],
+                 sin_step=heatmap.sin_azimuth[1] - heatmap.sin_azimuth[0])
+    rng = np.random.default_rng(8)
+    for start_m, start_sin in ((np.array([26.2, 15.1, 40.2, 25.4]),
+                                np.array([0.31, -0.39, 0.07, -0.05])),
+                               (rng.uniform(3, 55, 300), rng.uniform(-0.9, 0.9, 300)),
+                               (np.array([12.0]), np.array([0.998]))):
+        bands = range_spectrum_bands(
+            samples, config, pad=32,
+            centre_delay_s=round_trip_delays_s(point_on_plane(start_m, start_sin), channels),
+            half_width_bins=_refinement_reach_bins(config, channels, **steps))
+        for spectrum in (full, bands):
+            for got, want in zip(
+                    _refine_peaks(spectrum, config, channels, range_m=start_m,
+                                  sin_azimuth=start_sin, **steps),
+                    _refine_peaks_previous(spectrum, config, channels, range_m=start_m,
+                                           sin_azimuth=start_sin, **steps), strict=True):
+                np.testing.assert_array_equal(got, want)
+
+
+def test_strongest_separated_fast_equals_literal():
+    """The cut-then-greedy selection on ints == the literal loop, ties and NaN included."""
+    rng = np.random.default_rng(9)
+    for trial in range(60):
+        magnitude = rng.rayleigh(size=(64, 48))
+        if trial % 5 == 0:
+            magnitude = np.round(magnitude, 1)  # many ties
+        if trial % 13 == 0:
+            magnitude[3, 4] = np.nan
+        n = int(rng.integers(0, 400))
+        r_idx, u_idx = rng.integers(0, 64, n), rng.integers(0, 48, n)
+        for k in (1, 16, 1000):
+            for dynamic_range_db in (3.0, 20.0, 200.0):
+                assert (_strongest_separated_fast(magnitude, r_idx, u_idx, k, dynamic_range_db)
+                        == _strongest_separated(magnitude, r_idx, u_idx, k, dynamic_range_db))

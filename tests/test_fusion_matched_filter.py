@@ -140,3 +140,42 @@ def test_spectrum_layouts_and_bands_read_the_same_dft():
     far = centres + 32 * 256 * bin_s
     np.testing.assert_allclose(bin_major.at_delay(far), bin_major.at_delay(centres),
                                rtol=1e-5)
+
+
+def test_matched_filter_independent_of_chunk(scene):
+    """P(d) is the same to the bit whatever the chunking of the shifts."""
+    config, channels, samples, points, _ = scene
+    contour = _contour(points)
+    grid = depth_grid(config, min_depth_m=5.0, max_depth_m=40.0)
+    reference = matched_filter(samples, contour, config, channels, depths_m=grid,
+                               chunk_elements=10**9)  # all shifts in one chunk
+    for chunk in (1, 9 * 144 * 7, 262_144):
+        chunked = matched_filter(samples, contour, config, channels, depths_m=grid,
+                                 chunk_elements=chunk)
+        np.testing.assert_array_equal(chunked.power, reference.power)
+
+
+def test_unit_tones_contiguous_equal_block_slice():
+    """unit_tones == the block form it replaces (the A x B outer product of the np.exp
+    factors, sliced to N samples) to the bit, and C-contiguous."""
+    channels = elevation_zero_channels(mmwcas_array())
+    points = np.array([[1.3, 37.9, 0.0], [-20.0, 40.0, 0.3], [0.2, 0.9, 0.0]])
+    for n_samples in (512, 250, 256, 7):  # a remainder block, none, and a tiny one
+        config = preset("range-60m").with_(n_samples=n_samples, n_loops=1)
+        delays = round_trip_delays_s(points, channels)
+        block = int(np.ceil(np.sqrt(n_samples)))
+        n_blocks = -(-n_samples // block)
+        beat = (config.slope_hz_per_s * delays / config.sample_rate_hz)[..., None]
+        coarse = (carrier_phase_rad(delays, config) / (2 * np.pi))[..., None] + beat * (
+            block * np.arange(n_blocks))
+        fine = beat * np.arange(block)
+        coarse -= np.floor(coarse)
+        fine -= np.floor(fine)
+        blocks = (np.exp(2j * np.pi * coarse)[..., :, None]
+                  * np.exp(2j * np.pi * fine)[..., None, :])
+        expected = blocks.reshape(delays.shape + (n_blocks * block,))[..., :n_samples]
+        for delay in (delays, delays[0]):  # (P, C) and (C,) delays
+            tones = unit_tones(delay, config)
+            assert tones.flags.c_contiguous
+            np.testing.assert_array_equal(tones,
+                                          expected if delay.ndim == 2 else expected[0])

@@ -145,9 +145,9 @@ def cancel_clutter(
         magnitude = heatmap.magnitude
         inside_max = float(magnitude[:, ~outside].max()) if np.any(~outside) else 0.0
         level = expected_magnitude if expected_magnitude is not None else inside_max
-        floor = heatmap.noise_floor() * 10 ** (min_snr_db / 20)
         # one level for every cell: a 0-d array broadcasts (no (R, U) copy per cycle)
-        return np.asarray(max(level * 10 ** (-stop_margin_db / 20), floor))
+        return np.asarray(_level_above_floor(heatmap, level * 10 ** (-stop_margin_db / 20),
+                                             10 ** (min_snr_db / 20)))
 
     def region(heatmap: Heatmap) -> np.ndarray:
         azimuth = heatmap.azimuth_rad
@@ -161,6 +161,23 @@ def cancel_clutter(
         region=region, threshold=threshold, loop_gain=loop_gain,
         max_cycles=max_cycles, max_components=max_components,
     )
+
+
+def _level_above_floor(heatmap: Heatmap, level: float, snr: float) -> float:
+    """``max(level, heatmap.noise_floor() * snr)``, the median skipped when it cannot win.
+
+    When more than half of the magnitudes are below ``t = level / snr (1 - 1e-9)``, the
+    median's order statistics are both below ``t``, so ``median * snr <= level`` and the
+    maximum is ``level`` itself: one comparison pass instead of a partition of the
+    heatmap (most early CLEAN cycles, where a strong reflector sets the level). Otherwise
+    the median is computed as before. The same value in every case (a NaN median
+    loses to ``level`` in ``max`` either way; ``test_level_above_floor_equals_max``).
+    """
+    magnitude = heatmap.magnitude
+    below = level / snr * (1.0 - 1e-9)
+    if below > 0 and np.count_nonzero(magnitude < below) > magnitude.size // 2:
+        return level
+    return max(level, heatmap.noise_floor() * snr)
 
 
 def cancel_peaks(
@@ -213,8 +230,9 @@ def cancel_peaks(
     * the beamformer's steering matrix and windows are built once per call
       (:func:`metamoran.fusion.heatmap.heatmap_beamformer`), the heatmap's magnitude
       and median once per cycle;
-    * local maxima are tested only at the cells above threshold in the region
-      (:func:`_select_peaks`, equal to the full ``maximum_filter`` test);
+    * the threshold quotient is formed on the region's columns only and local maxima
+      are tested only at the cells above threshold in the region
+      (:func:`_select_peaks_in_region`, equal to the full ``maximum_filter`` test);
     * the refinement of all of a cycle's peaks reads the same cycle-start spectrum in
       the literal loop, so it runs as one vectorised computation over the peaks
       (:func:`_refine_peaks`);
@@ -226,7 +244,15 @@ def cancel_peaks(
       computed exactly on demand), otherwise cut out of the full FFT (no transposed
       copy), so that the look-ups stay in cache;
     * templates use :func:`metamoran.fusion.template.unit_tones` (2 sqrt(N)
-      exponentials per channel instead of N), the cycle's delays in one call.
+      exponentials per channel instead of N, written C-contiguous so that
+      ``np.vdot`` and the in-place scaling need no copy), the cycle's delays in one
+      call;
+    * in :func:`cancel_clutter` the heatmap's median is skipped when it cannot exceed
+      the level (:func:`_level_above_floor`).
+
+    Measured against the previous version of this function on the 20 CLEAN calls of
+    12 seed-1 depth scenes: every component, stop reason and residual identical to
+    the bit (notes/fusion.md, Session 4).
     """
     if not 0 < loop_gain <= 1:
         raise ValueError(f"loop_gain must be in (0, 1], got {loop_gain}")
@@ -237,8 +263,8 @@ def cancel_peaks(
     for cycle in range(max_cycles):
         heatmap = beamformer(residual)
         cells = region(heatmap)
-        excess = heatmap.magnitude / np.maximum(threshold(heatmap, cells), 1e-30)
-        peaks = _select_peaks(heatmap, excess, cells, peaks_per_cycle, cycle_dynamic_range_db)
+        peaks = _select_peaks_in_region(heatmap, np.maximum(threshold(heatmap, cells), 1e-30),
+                                        cells, peaks_per_cycle, cycle_dynamic_range_db)
         if not peaks:
             result.stop_reason = "below threshold"
             result.n_cycles = cycle
@@ -363,11 +389,46 @@ def _select_peaks(
     that are above threshold and in the region, which is all the literal version keeps
     of it; the candidates come out in the same (row-major) order.
     """
-    magnitude = heatmap.magnitude
     candidate = (excess > 1) & cells[None, :]
     r_idx, u_idx = np.nonzero(candidate)
     if r_idx.size == 0:
         return []
+    return _local_maxima_chosen(heatmap.magnitude, r_idx, u_idx, k, dynamic_range_db)
+
+
+def _select_peaks_in_region(
+    heatmap: Heatmap, level: np.ndarray, cells: np.ndarray, k: int, dynamic_range_db: float
+) -> list[tuple[int, int]]:
+    """:func:`_select_peaks` with ``excess = magnitude / level`` formed only in the region.
+
+    ``level`` is the (clipped) threshold, any array broadcastable to the heatmap. Cells
+    outside the region are never candidates, so the quotient (elementwise, the same
+    values) is computed on the region's columns only and the candidates mapped back to
+    their columns, in the same row-major order; the local-maximum test and the choice
+    are :func:`_select_peaks`' (``test_select_peaks_in_region_equals_literal``).
+    """
+    magnitude = heatmap.magnitude
+    columns = np.flatnonzero(cells)
+    if columns.size == 0:
+        return []
+    level = np.asarray(level)
+    if level.ndim < 2:  # a scalar or one level per column
+        level = level.reshape((1,) * (2 - level.ndim) + level.shape)
+    if level.shape[1] != 1:  # per-column levels: the region's columns
+        level = level[:, columns]
+    candidate = magnitude[:, columns] / level > 1
+    r_idx, column_idx = np.nonzero(candidate)
+    if r_idx.size == 0:
+        return []
+    return _local_maxima_chosen(magnitude, r_idx, columns[column_idx], k, dynamic_range_db)
+
+
+def _local_maxima_chosen(
+    magnitude: np.ndarray, r_idx: np.ndarray, u_idx: np.ndarray, k: int,
+    dynamic_range_db: float,
+) -> list[tuple[int, int]]:
+    """The candidates (row-major) that are 5 x 5 local maxima, then
+    :func:`_strongest_separated` of them (the second half of :func:`_select_peaks`)."""
     if r_idx.size > _DENSE_CANDIDATE_FRACTION * magnitude.size:
         local_max = magnitude == ndimage.maximum_filter(
             magnitude, size=(_LOCAL_MAX_SIZE, _LOCAL_MAX_SIZE), mode="nearest")
@@ -379,7 +440,38 @@ def _select_peaks(
         cols = np.clip(u_idx[:, None] + offsets, 0, magnitude.shape[1] - 1)
         neighbourhood = magnitude[rows[:, :, None], cols[:, None, :]]
         keep = magnitude[r_idx, u_idx] == neighbourhood.max(axis=(1, 2))
-    return _strongest_separated(magnitude, r_idx[keep], u_idx[keep], k, dynamic_range_db)
+    return _strongest_separated_fast(magnitude, r_idx[keep], u_idx[keep], k,
+                                     dynamic_range_db)
+
+
+def _strongest_separated_fast(
+    magnitude: np.ndarray, r_idx: np.ndarray, u_idx: np.ndarray, k: int,
+    dynamic_range_db: float,
+) -> list[tuple[int, int]]:
+    """:func:`_strongest_separated` with the candidates cut at the dynamic range first
+    and the separation test on Python ints.
+
+    The literal loop walks the cells strongest first and stops at the first one below
+    ``strongest * 10^(-dB/20)``; that prefix of the order is found in one comparison,
+    then the same greedy separation test runs on plain integers (the same
+    differences as on NumPy's int64 scalars, without their per-operation cost; the
+    loop visits thousands of candidates in dense cycles). Same cells in the same
+    order (``test_strongest_separated_fast_equals_literal``).
+    """
+    if r_idx.size == 0:
+        return []
+    values = magnitude[r_idx, u_idx]
+    order = np.argsort(values)[::-1]
+    below = values[order] < values[order[0]] * 10 ** (-dynamic_range_db / 20)
+    if below.any():
+        order = order[: int(np.argmax(below))]
+    chosen: list[tuple[int, int]] = []
+    for r_new, u_new in zip(r_idx[order].tolist(), u_idx[order].tolist(), strict=True):
+        if all(abs(r_new - r) > 4 or abs(u_new - u) > 8 for r, u in chosen):
+            chosen.append((r_new, u_new))
+            if len(chosen) >= k:
+                break
+    return chosen
 
 
 def _select_peaks_literal(
@@ -482,8 +574,8 @@ def _refine_peaks(
 ) -> tuple[np.ndarray, np.ndarray]:
     """:func:`_refine_peak` (coarse rounds) of many peaks at once.
 
-    Every peak takes the same successive 3 x 3 parabolic steps on the same spectrum as
-    in :func:`_refine_peak`, with the same arithmetic per peak; only the loop over peaks
+    Every peak takes the same successive parabolic steps on the same spectrum as in
+    :func:`_refine_peak`, with the same arithmetic per peak; only the loop over peaks
     is vectorised (one delay computation and one spectrum look-up per round for all).
     ``spectrum`` is the full :class:`RangeSpectrum` or, read identically, a
     :class:`BandedRangeSpectrum` with one band per peak (group ``p`` for peak ``p``).
@@ -491,6 +583,14 @@ def _refine_peaks(
     Returns
     -------
     range_m, sin_azimuth : ndarray, shape (P,)
+
+    Notes
+    -----
+    The grid points are built by :func:`_points_on_plane` (the same products as
+    :func:`point_on_plane`, without its broadcasting and stacking) and the range and
+    azimuth parabolas of all peaks go through one :func:`_parabola_vertices` call
+    (elementwise, so the same values): per-call overhead only, the arithmetic of every
+    point is unchanged (the same components to the bit on 12 seed-1 depth scenes).
     """
     r = np.array(range_m, dtype=np.float64)
     u = np.array(sin_azimuth, dtype=np.float64)
@@ -501,15 +601,29 @@ def _refine_peaks(
         rr = np.broadcast_to((r[:, None] + offsets * dr)[:, :, None], (n_peaks, 3, 3))
         uu = np.broadcast_to(np.clip(u[:, None] + offsets * du, -0.999, 0.999)[:, None, :],
                              (n_peaks, 3, 3))
-        points = point_on_plane(rr.reshape(-1), uu.reshape(-1))
-        delays = round_trip_delays_s(points, channels).reshape(n_peaks, 9, -1)  # (P, 9, C)
+        delays = round_trip_delays_s(_points_on_plane(rr, uu), channels).reshape(
+            n_peaks, 9, -1)  # (P, 9, C)
         values = spectrum.at_delay(delays) * np.exp(-1j * carrier_phase_rad(delays, config))
         score = np.abs(values.sum(axis=-1)).reshape(n_peaks, 3, 3)
-        r += dr * _parabola_vertices(score[:, :, 1])
-        u += du * _parabola_vertices(score[:, 1, :])
+        # both parabolas of every peak in one call: range rows, then azimuth rows
+        vertex = _parabola_vertices(np.concatenate([score[:, :, 1], score[:, 1, :]]))
+        r += dr * vertex[:n_peaks]
+        u += du * vertex[n_peaks:]
         dr *= _REFINE_STEP_SHRINK
         du *= _REFINE_STEP_SHRINK
     return r, np.clip(u, -0.999, 0.999)
+
+
+def _points_on_plane(range_m: np.ndarray, sin_azimuth: np.ndarray) -> np.ndarray:
+    """:func:`point_on_plane` of two float64 arrays of one shape, without its
+    broadcasting and stacking (the same three products, bit for bit)."""
+    points = np.zeros(range_m.shape + (3,))
+    np.multiply(range_m, sin_azimuth, out=points[..., 0])
+    cos_az = 1 - sin_azimuth**2
+    np.clip(cos_az, 0, None, out=cos_az)
+    np.sqrt(cos_az, out=cos_az)
+    np.multiply(range_m, cos_az, out=points[..., 1])
+    return points
 
 
 def _parabola_vertices(values: np.ndarray) -> np.ndarray:

@@ -78,6 +78,13 @@ def depth_grid(
     return np.arange(min_depth_m, max_depth_m + 0.5 * step_m, step_m)
 
 
+_CHUNK_ELEMENTS = 262_144
+"""Default (shift, point, channel) triples per chunk of :func:`matched_filter`: CPU time
+of the 6 P(d) computations of a depth-plos scene (seed 1) was 1.39 s with 2 M triples
+per chunk, 1.08 s with 500 k, 1.05 s with 200 k, 1.36 s with 100 k (the shared machine,
+one process); P(d) identical to the bit for all."""
+
+
 def matched_filter(
     samples: np.ndarray,
     contour: Contour,
@@ -87,7 +94,7 @@ def matched_filter(
     depths_m: np.ndarray,
     coherent: bool = False,
     pad: int = 16,
-    chunk_elements: int = 2_000_000,
+    chunk_elements: int = _CHUNK_ELEMENTS,
 ) -> MatchedFilterResult:
     """Fast matched filter of the contour template at every depth shift.
 
@@ -106,8 +113,11 @@ def matched_filter(
     pad : int, optional
         Zero-padding factor of the range FFT the template is read from.
     chunk_elements : int, optional
-        Memory bound: shifts are processed in chunks of about this many
-        (shift, point, channel) triples.
+        Shifts are processed in chunks of about this many (shift, point, channel)
+        triples (:data:`_CHUNK_ELEMENTS`: the chunk's ~12 temporaries then stay in
+        cache). Chunks hold whole shifts and every shift's triples are computed and
+        summed alike in any chunk, so P(d) does not depend on it
+        (``test_matched_filter_independent_of_chunk``).
 
     Returns
     -------

@@ -206,7 +206,7 @@ def unit_tones(delay_s: np.ndarray, config: RadarConfig) -> np.ndarray:
 
     Returns
     -------
-    ndarray, complex128, shape (..., n_samples)
+    ndarray, complex128, C-contiguous, shape (..., n_samples)
 
     Notes
     -----
@@ -215,8 +215,12 @@ def unit_tones(delay_s: np.ndarray, config: RadarConfig) -> np.ndarray:
     needs one complex exponential per sample. Here the sample index is split as
     ``n = a B + b`` (``B = ceil(sqrt(N))``) and the tone is the product of
     ``exp(j 2 pi (phi / 2 pi + beta a B))`` and ``exp(j 2 pi beta b)``: ``~2 sqrt(N)``
-    exponentials per delay instead of ``N``, each phase reduced modulo one turn in
-    float64 before its exponential (``test_unit_tones_equal_direct_exponentials``).
+    exponentials per delay instead of ``N``, each phase reduced modulo one turn in float64
+    before its exponential (``test_unit_tones_equal_direct_exponentials``). The products
+    are written straight into a contiguous ``(..., N)`` array: the same products as
+    slicing the first ``N`` samples of the ``A x B`` block (``A B >= N``), bit for bit
+    (``test_unit_tones_contiguous_equal_block_slice``), without a strided result that
+    every later use (``np.vdot``, the in-place scaling) would copy or stride through.
     """
     delay_s = np.asarray(delay_s, dtype=np.float64)
     n_samples = int(config.n_samples)
@@ -228,9 +232,17 @@ def unit_tones(delay_s: np.ndarray, config: RadarConfig) -> np.ndarray:
     fine = beat * np.arange(block)  # (..., B)
     coarse -= np.floor(coarse)
     fine -= np.floor(fine)
-    tones = np.exp(2j * np.pi * coarse)[..., :, None] * np.exp(2j * np.pi * fine)[..., None, :]
-    tones = tones.reshape(delay_s.shape + (n_blocks * block,))
-    return tones if n_blocks * block == n_samples else tones[..., :n_samples]
+    coarse = np.exp(2j * np.pi * coarse)
+    fine = np.exp(2j * np.pi * fine)
+    tones = np.empty(delay_s.shape + (n_samples,), np.complex128)
+    n_full, tail = divmod(n_samples, block)
+    # rows of B products, as in the A x B block (the same broadcast multiply per row)
+    np.multiply(coarse[..., :n_full, None], fine[..., None, :],
+                out=tones[..., : n_full * block].reshape(delay_s.shape + (n_full, block)))
+    if tail:
+        np.multiply(coarse[..., n_full : n_full + 1], fine[..., :tail],
+                    out=tones[..., n_full * block :])
+    return tones
 
 
 @dataclass(frozen=True)
