@@ -10,6 +10,8 @@ from metamoran.sim.bundle import object_truth
 from metamoran.sim.objects import make_car, make_person
 from metamoran.sim.scenarios import (
     GROUND_Z_M,
+    LONG_RANGE_MOVING_DISTANCES_M,
+    LONG_RANGE_STATIC_DISTANCES_M,
     ORIENTATION_CAR_YAWS_DEG,
     ORIENTATION_SIGN_YAWS_DEG,
     SCENARIOS,
@@ -101,17 +103,56 @@ def test_truth_depth_is_nearest_visible_surface():
     assert not truth.moving and truth.velocity_mps == 0.0
 
 
+def _distance_m(scene) -> float:
+    truth = object_truth(scene, _target(scene))
+    return float(truth.extra["distance_m"])
+
+
+@pytest.mark.parametrize(("name", "index", "label", "distance_m"), [
+    ("long-range-static", 0, "car", 60.0),
+    ("long-range-static", 12, "car", 90.0),  # the far end, at which the paper's cars are found
+    ("long-range-static", 13, "car", 60.0),  # cycled; the other site
+    ("long-range-moving", 0, "car", 60.0),
+    ("long-range-moving", 88, "person", LONG_RANGE_MOVING_DISTANCES_M[-1]),
+    ("long-range-moving", 89, "stop sign", LONG_RANGE_MOVING_DISTANCES_M[-1]),
+    ("long-range-moving", 3 * 27, "car", LONG_RANGE_MOVING_DISTANCES_M[27]),
+])
+def test_long_range_targets_sit_on_a_grid_that_reaches_the_span_ends(name, index, label,
+                                                                      distance_m):
+    scene = make_scene(name, seed=3, index=index)
+    assert _target(scene).label == label
+    # truth's distance is the mean of the object's surface samples, a few cm from the
+    # placement point; the grids' steps are 2.5 and 8.7 m
+    assert _distance_m(scene) == pytest.approx(distance_m, abs=0.25)
+
+
+def test_long_range_grids_span_the_papers_ranges():
+    static = np.array(LONG_RANGE_STATIC_DISTANCES_M)
+    moving = np.array(LONG_RANGE_MOVING_DISTANCES_M)
+    assert static[0] == 60.0 and static[-1] == 90.0 and len(static) % 2 == 1
+    # the moving grid reaches past the car's and sign's 305 / 298 m and stays in the IF band
+    assert moving[0] == 60.0 and 305.0 < moving[-1] <= 0.88 * PRESETS["range-320m"].max_range_m
+    assert len(moving) == 30 and np.all(np.diff(moving) > 0)
+
+
 def test_long_range_moving_targets_move_and_clutter_is_stronger():
-    for index in range(3):
+    """Every target moves; the strongest static clutter object is ~20 dB (or more) above
+    the target in a typical scene. Not in every one: facades whose footprint would cross
+    the line of sight are dropped, and a few scenes keep only poles and the rail car
+    (seed 5: 5 of 90 below 15 dB), so the median and the fraction are tested."""
+    excess_db = []
+    for index in range(0, 90, 4):  # every class, 60-311 m
         scene = make_scene("long-range-moving", seed=5, index=index)
         target = _target(scene)
         truth = object_truth(scene, target)
         assert truth.moving and abs(truth.velocity_mps) > 0.5
-        assert 60.0 <= truth.extra["distance_m"] <= 321.0
+        # the grid starts at 60 m; truth's distance (mean surface sample) is a few cm off
+        assert 60.0 - 0.25 <= truth.extra["distance_m"] <= 321.0
         clutter_rcs = max(o.scatterers.rcs_m2.sum() for o in scene.objects
                           if not o.of_interest and o.label != "ground")
-        # static clutter ~20 dB (or more) above the target
-        assert 10 * np.log10(clutter_rcs / target.scatterers.rcs_m2.sum()) > 15.0
+        excess_db.append(10 * np.log10(clutter_rcs / target.scatterers.rcs_m2.sum()))
+    assert np.median(excess_db) > 20.0
+    assert np.mean(np.array(excess_db) < 15.0) <= 0.2
 
 
 @pytest.mark.parametrize(("seed", "index", "label", "distance_m"), [

@@ -13,13 +13,16 @@ Scenarios (:data:`SCENARIOS`):
     bystanders) and a roadside (a long wall and fence, a parked rail car, poles,
     trees). 4.2 cm bins below ~19 m, 11.6 cm to ~52 m, 30 cm beyond.
 ``long-range-static``
-    Sec. 9.3: a parked car at 60-90 m at a cluttered site (30 cm bins).
+    Sec. 9.3: a parked car at 60-90 m (:data:`LONG_RANGE_STATIC_DISTANCES_M`, 2.5 m
+    steps cycled by index) at a cluttered site (30 cm bins).
 ``long-range-moving``
     Sec. 9.3: a moving car, person or stop sign at 60-320 m among static clutter about
-    20 dB stronger than the target (30 cm bins to ~105 m, 70 cm beyond). Drawn
-    distances stop 3 m short of 88 % of ``PRESETS["range-320m"]``'s maximum range
-    (~311 m), inside the IF filter's pass band (0.9 fs); farther ``distance_m``
-    overrides are simulated but attenuated by the filter, as on the real radar.
+    20 dB stronger than the target (30 cm bins to ~105 m, 70 cm beyond): class
+    ``index % 3`` at distance ``index // 3`` of :data:`LONG_RANGE_MOVING_DISTANCES_M`
+    (30 even steps). The grid stops 3 m short of 88 % of ``PRESETS["range-320m"]``'s
+    maximum range (~311 m), inside the IF filter's pass band (0.9 fs); farther
+    ``distance_m`` overrides are simulated but attenuated by the filter, as on the real
+    radar.
 ``radar-only``
     Sec. 6.2 / 9.5: clutter-free (ground only), 2-20 m, 4.2 cm bins; no camera image.
 ``reflectivity``
@@ -55,6 +58,8 @@ __all__ = [
     "ORIENTATION_SIGN_YAWS_DEG",
     "ORIENTATION_CAR_YAWS_DEG",
     "REFLECTIVITY_DISTANCES_M",
+    "LONG_RANGE_STATIC_DISTANCES_M",
+    "LONG_RANGE_MOVING_DISTANCES_M",
 ]
 
 SCENARIOS = (
@@ -86,6 +91,26 @@ _USABLE_FRACTION_OF_MAX_RANGE = 0.88
 """Beat frequencies above ~0.9 fs are cut by the AWR2243's IF/decimation filter
 (complex 1x: IF bandwidth 0.9 x sampling rate, TI SWRA553), so a preset is used only up
 to 88 % of its maximum range (the object's far side must still fall inside)."""
+
+LONG_RANGE_STATIC_DISTANCES_M = tuple(float(d) for d in np.arange(60.0, 90.01, 2.5))
+"""Distances of the ``long-range-static`` cars: 60-90 m in 2.5 m steps (paper Sec. 9.3:
+static cars "detectable to ~90 m"), cycled by scene index. The grid includes both ends,
+so that a run can show whether a car at 90 m is found; 13 points (odd), so the two sites
+(alternating by index) each see every distance over 26 scenes."""
+
+_LONG_RANGE_MOVING_USABLE_M = (
+    _USABLE_FRACTION_OF_MAX_RANGE * PRESETS["range-320m"].max_range_m - 3.0)
+"""Farthest drawn moving-target distance: 3 m short of 88 % of ``range-320m``'s maximum
+range (~311 m), inside the IF filter's pass band."""
+
+LONG_RANGE_MOVING_DISTANCES_M = tuple(
+    float(d) for d in np.linspace(60.0, min(320.0, _LONG_RANGE_MOVING_USABLE_M), 30))
+"""Distances of the ``long-range-moving`` targets: 30 evenly spaced from 60 m to ~311 m
+(~8.7 m steps; paper Sec. 9.3, detections at 229-305 m). Scene ``index`` has class
+``index % 3`` at distance ``index // 3`` (cycled), so 90 scenes put each class at every
+distance once: the farthest detection and the SNR-against-range curve of each class are
+then measured over the whole span, up to its far end, not over 30 random draws whose
+maximum falls short of it."""
 
 
 def preset_for_range(far_range_m: float) -> str:
@@ -399,7 +424,8 @@ def _depth_plos(rng, **kw) -> Scene:
 
 def _long_range_static(rng, *, index, label, distance_m, yaw_rad, meta) -> Scene:
     label = label or "car"
-    distance = float(distance_m if distance_m is not None else rng.uniform(60.0, 90.0))
+    distance = float(distance_m if distance_m is not None else
+                     LONG_RANGE_STATIC_DISTANCES_M[index % len(LONG_RANGE_STATIC_DISTANCES_M)])
     b, target_id, _, preset = _static_target(rng, label=label, distance_m=distance,
                                              max_azimuth_deg=15.0, yaw_rad=yaw_rad)
     site = ("parking-lot", "roadside")[index % 2]
@@ -415,9 +441,8 @@ at walking pace (paper Sec. 9.3)."""
 
 def _long_range_moving(rng, *, index, label, distance_m, yaw_rad, meta) -> Scene:
     label = label or _LABELS[index % 3]
-    usable_m = _USABLE_FRACTION_OF_MAX_RANGE * PRESETS["range-320m"].max_range_m - 3.0
-    distance = float(distance_m if distance_m is not None
-                     else rng.uniform(60.0, min(320.0, usable_m)))
+    grid = LONG_RANGE_MOVING_DISTANCES_M
+    distance = float(distance_m if distance_m is not None else grid[(index // 3) % len(grid)])
     azimuth = rng.uniform(-np.deg2rad(10), np.deg2rad(10))
     xy = distance * np.array([np.sin(azimuth), np.cos(azimuth)])
     preset = preset_for_range(distance + _target_extent_m(label) + 1.0)
