@@ -72,6 +72,43 @@ def test_occlusion_rule_takes_the_peak_behind_an_unknown_occluder():
     assert abs(depth_m - 10.0) < 0.06
 
 
+def test_object_in_front_keeps_the_strongest_peak_when_it_matches_the_object():
+    """The closer-peak rule (the object hides an instance behind it) picks between the
+    object's return and the hidden instance's. A strongest peak whose depth matches the
+    object's monocular depth (in ratio) is the object: a near-range return in front of it
+    is not chosen. A strongest peak at the hidden instance's monocular depth still gives
+    way to the closer candidate, and without monocular depths the rule is as before."""
+    d = np.linspace(3, 30, 1351)
+
+    def peak(at_m, height):
+        return height * np.exp(-((d - at_m) / 0.15) ** 2)
+
+    near_clutter_and_person = peak(4.4, 0.36) + peak(10.5, 1.0)
+    hides_building = OcclusionAssessment(False, in_front_of=(5,), mono_depth_m=10.3,
+                                         in_front_of_mono_depth_m=(24.2, 26.0))
+    depth_m, why = choose_peak(d, near_clutter_and_person, hides_building)
+    assert abs(depth_m - 10.5) < 0.06 and why.startswith("strongest peak")
+    # the same P(d) with the object's monocular depth unknown: closest candidate, as before
+    assert abs(choose_peak(d, near_clutter_and_person,
+                           OcclusionAssessment(False, in_front_of=(5,)))[0] - 4.4) < 0.06
+    # the strongest return is the building's (monocular 24 m): the closer one is the object
+    building_and_person = peak(10.5, 0.5) + peak(24.5, 1.0)
+    depth_m, why = choose_peak(d, building_and_person, hides_building)
+    assert abs(depth_m - 10.5) < 0.06 and why == "closer peak (object in front)"
+
+
+def test_assess_occlusion_records_the_monocular_depths_it_ordered_by():
+    mask = np.zeros((100, 100), bool)
+    mask[20:60, 40:60] = True
+    wall = np.zeros_like(mask)
+    wall[10:90, 60:90] = True
+    depth = np.where(wall, 25.0, 10.0)
+    target = Instance(1, "person", 0.9, mask)
+    assessment = assess_occlusion(target, (target, Instance(2, "wall", 0.9, wall)), depth)
+    assert assessment.in_front_of == (2,) and not assessment.truncated
+    assert assessment.mono_depth_m == 10.0 and assessment.in_front_of_mono_depth_m == (25.0,)
+
+
 def test_returns_of_segmented_carts_are_not_the_object():
     """Two carts: one unflagged in front (its front and body ~0.8 m deep), one flagged
     and ranged behind the strongest peak; the object's weaker return is still chosen."""

@@ -31,6 +31,8 @@ class OcclusionAssessment:
     ``truncated``: an instance adjacent to the object's mask lies in front of it (its
     monocular depth is smaller), so the object's mask is cut: the object is behind.
     ``in_front_of``: adjacent instances the object hides (the object is foreground).
+    ``mono_depth_m``: the object's median monocular depth; ``in_front_of_mono_depth_m``:
+    that of each instance of ``in_front_of`` (NaN where unknown).
     """
 
     truncated: bool
@@ -38,6 +40,8 @@ class OcclusionAssessment:
     unknown_occluders: tuple[int, ...] = ()
     in_front_of: tuple[int, ...] = ()
     notes: tuple[str, ...] = field(default_factory=tuple)
+    mono_depth_m: float = float("nan")
+    in_front_of_mono_depth_m: tuple[float, ...] = ()
 
 
 def assess_occlusion(
@@ -68,7 +72,7 @@ def assess_occlusion(
     """
     grown = ndimage.binary_dilation(target.mask, iterations=adjacency_px)
     target_depth = _median_depth(target.mask, mono_depth_m)
-    known, unknown, behind, notes = [], [], [], []
+    known, unknown, behind, behind_depth, notes = [], [], [], [], []
     for other in instances:
         if other.id == target.id or not np.any(grown & other.mask):
             continue
@@ -80,8 +84,10 @@ def assess_occlusion(
                          f"({other_depth:.1f} m vs {target_depth:.1f} m monocular)")
         elif other_depth > target_depth + gap:
             behind.append(other.id)
+            behind_depth.append(other_depth)
     return OcclusionAssessment(bool(known or unknown), tuple(known), tuple(unknown),
-                               tuple(behind), tuple(notes))
+                               tuple(behind), tuple(notes), mono_depth_m=target_depth,
+                               in_front_of_mono_depth_m=tuple(behind_depth))
 
 
 def candidate_peaks(
@@ -138,7 +144,9 @@ def choose_peak(
         The strongest peak without unknown adjacent instances; when the mask is cut by an
         unknown occluder in front, the strongest non-zero peak behind the occluder (the
         farthest candidate if it could not be ranged or nothing is left behind it); when
-        the object hides an unknown instance behind it, the closest candidate.
+        the object hides an instance behind it, the closest candidate, unless the
+        strongest peak's depth matches the object's monocular depth better than the
+        hidden instance's (:func:`_strongest_is_the_object`).
 
     Notes
     -----
@@ -162,9 +170,34 @@ def choose_peak(
         peaks = candidate_peaks(depths_m, power)
         return (float(peaks.max()) if peaks.size else best), "farther peak (mask truncated)"
     if occlusion.in_front_of and not occlusion.truncated:
+        if _strongest_is_the_object(best, occlusion):
+            return best, "strongest peak (its depth matches the object's monocular depth)"
         peaks = candidate_peaks(depths_m, power)
         return (float(peaks.min()) if peaks.size else best), "closer peak (object in front)"
     return best, "strongest peak"
+
+
+def _strongest_is_the_object(best_m: float, occlusion: OcclusionAssessment) -> bool:
+    """Whether the strongest peak at ``best_m`` is the object rather than an instance it
+    hides, judged by monocular depth ratios.
+
+    The closer-peak rule of Sec. 6.1 chooses between two returns, the foreground
+    object's and the hidden instance's behind it. It is needed only when the strongest
+    peak may be the instance behind. Monocular depth is poor in absolute terms (the
+    search window spans 0.4-2.5x) but orders and scales a scene consistently, so the
+    strongest peak is taken to be the object's when its depth is nearer, in ratio
+    (``|ln(best / mono)|``), to the object's monocular depth than to that of every
+    instance behind it. Then the closer candidates are returns in front of the object
+    (near-range clutter gains (R_obj / R)^4 over it) and are not chosen. Without
+    monocular depths (NaN) the rule applies as before (notes/fusion-accuracy.md,
+    Session 5).
+    """
+    object_m = occlusion.mono_depth_m
+    behind_m = np.asarray(occlusion.in_front_of_mono_depth_m, dtype=float)
+    behind_m = behind_m[np.isfinite(behind_m) & (behind_m > 0)]
+    if not (np.isfinite(object_m) and object_m > 0 and best_m > 0) or behind_m.size == 0:
+        return False
+    return bool(abs(np.log(best_m / object_m)) < np.min(np.abs(np.log(best_m / behind_m))))
 
 
 def _median_depth(mask: np.ndarray, depth_m: np.ndarray) -> float:
