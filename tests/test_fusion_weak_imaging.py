@@ -55,14 +55,21 @@ def test_reject_outliers_drops_sparse_edge_bins_and_off_contour_points():
     assert not np.any(np.isclose(kept, edge).all(axis=1))
 
 
-def test_occlusion_rule_takes_the_peak_behind_an_unknown_occluder():
+def _person_beside(label: str, rows: slice, cols: slice, depth_m: float,
+                   person_depth_m: float):
+    """assess_occlusion of a person mask next to one ``label`` instance, with the
+    monocular depths given."""
     mask = np.zeros((100, 100), bool)
     mask[20:60, 40:60] = True
-    cart = np.zeros_like(mask)
-    cart[60:80, 30:70] = True
-    depth = np.where(cart, 10.0, 14.0)
+    other = np.zeros_like(mask)
+    other[rows, cols] = True
+    depth = np.where(other, depth_m, person_depth_m)
     target = Instance(1, "person", 0.9, mask)
-    assessment = assess_occlusion(target, (target, Instance(2, "cart", 0.9, cart)), depth)
+    return assess_occlusion(target, (target, Instance(2, label, 0.9, other)), depth)
+
+
+def test_occlusion_rule_takes_the_peak_behind_an_unknown_occluder():
+    assessment = _person_beside("cart", slice(60, 80), slice(30, 70), 10.0, 14.0)
     assert assessment.truncated and assessment.unknown_occluders == (2,)
     d = np.linspace(5, 20, 301)
     power = np.exp(-((d - 10.0) / 0.2) ** 2) + 0.3 * np.exp(-((d - 14.0) / 0.2) ** 2)
@@ -98,13 +105,7 @@ def test_object_in_front_keeps_the_strongest_peak_when_it_matches_the_object():
 
 
 def test_assess_occlusion_records_the_monocular_depths_it_ordered_by():
-    mask = np.zeros((100, 100), bool)
-    mask[20:60, 40:60] = True
-    wall = np.zeros_like(mask)
-    wall[10:90, 60:90] = True
-    depth = np.where(wall, 25.0, 10.0)
-    target = Instance(1, "person", 0.9, mask)
-    assessment = assess_occlusion(target, (target, Instance(2, "wall", 0.9, wall)), depth)
+    assessment = _person_beside("wall", slice(10, 90), slice(60, 90), 25.0, 10.0)
     assert assessment.in_front_of == (2,) and not assessment.truncated
     assert assessment.mono_depth_m == 10.0 and assessment.in_front_of_mono_depth_m == (25.0,)
 
