@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import numpy as np
-import pytest
 
 from metamoran.fusion.contour import extract_contour
 from metamoran.fusion.geometry import (
@@ -123,44 +122,3 @@ def test_contour_is_the_nearest_surface_over_all_heights():
     assert np.all(nearest.rows >= 268)  # body rows
     np.testing.assert_allclose(nearest.range_m, body_range_m, atol=0.01)
     assert literal.reference_range_m > nearest.reference_range_m + 0.8
-
-
-def test_nearest_depth_for_width_bounds_a_whole_object_by_its_span():
-    from metamoran.fusion.contour import CLASS_MIN_WIDTH_M, nearest_depth_for_width_m
-
-    # a car 1.8 m wide seen face-on at 20 m spans 2 atan(0.9 / 20): it is no nearer
-    # than 1.5 m / span (16.7 m), and its true depth satisfies the bound
-    span_rad = 2 * np.arctan(0.9 / 20.0)
-    floor_m = nearest_depth_for_width_m("car", span_rad)
-    assert floor_m == pytest.approx(CLASS_MIN_WIDTH_M["car"] / span_rad)
-    assert 15.0 < floor_m < 20.0
-    # a side-on walker (0.25-0.45 m) at 16.7 m: the floor stays below its depth
-    assert nearest_depth_for_width_m("person", 0.45 / 16.7) < 16.7
-    # unknown class or degenerate span: no bound
-    assert nearest_depth_for_width_m("cart", 0.1) == 0.0
-    assert nearest_depth_for_width_m("car", 0.0) == 0.0
-    assert nearest_depth_for_width_m("car", float("nan")) == 0.0
-
-
-def test_size_floor_clears_near_returns_but_never_everything():
-    from metamoran.fusion.pipeline import _beyond_size_floor, _touches_image_border
-
-    d = np.linspace(2.0, 30.0, 561)
-    power = np.exp(-((d - 3.2) / 0.2) ** 2) + 0.2 * np.exp(-((d - 17.3) / 0.2) ** 2)
-    # a car spanning 9.4 deg: no nearer than ~9.1 m, so the 3.2 m return is cleared
-    cleared, floor_m = _beyond_size_floor(d, power, "car", np.radians(9.4))
-    assert floor_m == pytest.approx(1.5 / np.radians(9.4))
-    assert np.all(cleared[d < floor_m] == 0) and np.array_equal(cleared[d >= floor_m],
-                                                                power[d >= floor_m])
-    assert d[np.argmax(cleared)] == pytest.approx(17.3, abs=0.05)
-    # a floor beyond every return would leave nothing: P(d) unchanged
-    far_floor, none = _beyond_size_floor(d, power, "car", np.radians(1.0))
-    assert none is None and far_floor is power
-    # nothing nearer than the floor: unchanged, no note
-    same, none = _beyond_size_floor(d, power, "person", np.radians(9.4))
-    assert none is None and same is power
-    mask = np.zeros((10, 20), bool)
-    mask[2:5, 3:8] = True
-    assert not _touches_image_border(mask)
-    mask[2:5, 0] = True
-    assert _touches_image_border(mask)

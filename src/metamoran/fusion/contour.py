@@ -14,38 +14,12 @@ import numpy as np
 from ..types import CameraModel, Extrinsics
 from .geometry import elevation_zero_rows, pixels_to_radar_points
 
-__all__ = ["Contour", "extract_contour", "CLASS_EXTENT_M", "CLASS_MIN_WIDTH_M",
-           "nearest_depth_for_width_m"]
+__all__ = ["Contour", "extract_contour", "CLASS_EXTENT_M"]
 
 CLASS_EXTENT_M = {"car": 5.0, "person": 1.0, "stop sign": 0.6}
 """Largest plausible depth extent of an object seen from one side, metres (a car's
 length ~4.5-5 m, a person's ~0.5-1 m with arms, a 0.76 m sign plate on its post; paper
 Sec. 7 objects). Contour offsets beyond it are monocular edge smear and are clipped."""
-
-CLASS_MIN_WIDTH_M = {"car": 1.5, "person": 0.25, "stop sign": 0.3}
-"""Smallest horizontal extent of a whole object from any aspect, metres: a car's width
-(~1.6-1.9 m; REFERENCE.md's car 4.5 x 1.8 x 1.5 m), a person side-on (chest depth
-~0.25 m, adult anthropometry), a 0.762 m stop-sign plate turned to ~67 deg (more
-edge-on it is no longer recognisable as a sign). Used only for whole, uncut masks
-(:func:`nearest_depth_for_width_m`)."""
-
-
-def nearest_depth_for_width_m(label: str, width_rad: float) -> float:
-    """The nearest depth at which a whole object of class ``label`` spans ``width_rad``.
-
-    An object at depth ``d`` whose horizontal extent is at least ``w`` spans at least
-    ``w / d`` radians, so a mask spanning ``width_rad`` puts it no nearer than
-    ``CLASS_MIN_WIDTH_M[label] / width_rad`` (small-angle; exact enough below the
-    camera's 60 deg field of view, where ``2 tan(a/2) >= a``). Returns 0 for an
-    unknown class or a degenerate span. A truncated mask (an occluder, the image
-    border) spans less than the whole object, which would push the bound too far: the
-    caller must not use it then.
-    """
-    width_m = CLASS_MIN_WIDTH_M.get(label)
-    if width_m is None or not np.isfinite(width_rad) or width_rad <= 0:
-        return 0.0
-    return float(width_m / width_rad)
-
 
 EDGE_MARGIN_PX = 8.0
 """Distance from the mask boundary, pixels, inside which monocular depth is not read.

@@ -32,7 +32,7 @@ from ..types import OBJECT_LABELS, Capture, Instance
 from .baselines import monocular_depth, naive_fusion_depth
 from .clutter import CleanResult, cancel_clutter, cancel_peaks
 from .consistency import BAND_BELOW_BOUND_DB, class_consistent_power
-from .contour import CLASS_EXTENT_M, Contour, extract_contour, nearest_depth_for_width_m
+from .contour import CLASS_EXTENT_M, Contour, extract_contour
 from .geometry import AngularSpan, angular_span
 from .heatmap import Heatmap, range_azimuth_heatmap
 from .imaging import depth_image, reject_outliers, shifted_mono_points, sparse_radar_points
@@ -378,13 +378,6 @@ def _range_object(
         result.notes.append("P(d) set to 0 over segmented unknown instances: " + ", ".join(
             f"{r.id} [{r.depth_m - config.range_resolution_m:.2f}, {r.far_edge_m:.2f}] m"
             for r in explained))
-    if not occlusion.truncated and not _touches_image_border(inst.mask):
-        power, floor_m = _beyond_size_floor(mf.depths_m, power, inst.label,
-                                            target.span.width_rad)
-        if floor_m is not None:
-            result.notes.append(f"P(d) set to 0 nearer than {floor_m:.2f} m (a whole "
-                                f"{inst.label} spanning {np.degrees(target.span.width_rad):.1f}"
-                                " deg)")
     # the occluder's range tail: its sidelobes spread about two resolution cells
     depth, why = choose_peak(mf.depths_m, power, occlusion, occluder=occluder_depth,
                              margin_m=max(0.3, 2.0 * config.range_resolution_m))
@@ -511,29 +504,6 @@ _BEHIND_GAP_FRACTION = 0.05
 """A known reflector behind the target is ranged beyond (1 + this) x the target's
 monocular median depth: the 5 % "clearly behind" gap of :func:`_known_reflectors_in_span`
 (``max(0.5 m, 5 %)``), so the cancellation window never opens on the target itself."""
-
-
-def _touches_image_border(mask: np.ndarray) -> bool:
-    """Whether an instance mask reaches the left or right image edge (cut by the frame)."""
-    return bool(mask[:, 0].any() or mask[:, -1].any())
-
-
-def _beyond_size_floor(depths_m: np.ndarray, power: np.ndarray, label: str,
-                       width_rad: float) -> tuple[np.ndarray, float | None]:
-    """P(d) set to 0 nearer than a whole object of its class could be, given its span.
-
-    :func:`metamoran.fusion.contour.nearest_depth_for_width_m`: returns nearer than
-    that floor are not the object (near-range clutter and the ground gain
-    ``(d_object / d)^4`` over it and would otherwise win the peak choice; notes/
-    fusion-accuracy.md, Session 5). Returns ``(power, floor)``, with ``power``
-    unchanged and ``floor`` None when the floor removes nothing or would remove
-    every non-zero value.
-    """
-    floor_m = nearest_depth_for_width_m(label, width_rad)
-    nearer = depths_m < floor_m
-    if not np.any(nearer & (power > 0)) or not np.any(~nearer & (power > 0)):
-        return power, None
-    return np.where(nearer, 0.0, power), floor_m
 
 
 def _search_grid(config, contour: Contour, options: PipelineOptions) -> np.ndarray:
