@@ -9,11 +9,10 @@ from fixtures.point_targets import PointTarget, point_target_cube
 from metamoran.constants import SPEED_OF_LIGHT_M_PER_S
 from metamoran.fusion.clutter import (
     _level_above_floor,
-    _points_on_plane,
+    _local_maxima_chosen,
     _refine_peak,
     _refine_peaks,
     _refinement_reach_bins,
-    _select_peaks,
     _select_peaks_in_region,
     _select_peaks_literal,
     _strongest_separated,
@@ -174,7 +173,7 @@ def test_refine_peaks_equals_refine_peak_on_full_and_banded_spectrum():
 
 
 @pytest.mark.parametrize("density", [0.001, 0.5])
-def test_select_peaks_equals_full_maximum_filter(density):
+def test_local_maxima_at_candidates_equal_full_maximum_filter(density):
     """Local maxima tested at candidates only == the full 5 x 5 maximum filter."""
     rng = np.random.default_rng(2)
     values = rng.rayleigh(size=(96, 64)) * (1 + 1j)
@@ -184,7 +183,8 @@ def test_select_peaks_equals_full_maximum_filter(density):
     excess[10:13, 20:23] = 2.0
     cells = rng.uniform(size=64) > 0.2
     for k in (1, 16, 1000):
-        assert (_select_peaks(heatmap, excess, cells, k, 40.0)
+        r_idx, u_idx = np.nonzero((excess > 1) & cells[None, :])
+        assert (_local_maxima_chosen(heatmap.magnitude, r_idx, u_idx, k, 40.0)
                 == _select_peaks_literal(heatmap, excess, cells, k, 40.0))
 
 
@@ -248,12 +248,18 @@ def test_level_above_floor_equals_max():
         assert _level_above_floor(heatmap, level, snr) == max(level, median * snr)
 
 
-def test_points_on_plane_equals_point_on_plane():
+def test_point_on_plane_equals_the_stacked_products():
+    """The in-place products == the three stacked coordinates, bit for bit, on N-d
+    grids (as the refinement calls it) and with broadcasting."""
     rng = np.random.default_rng(6)
     range_m, sin_az = rng.uniform(0.5, 60, (7, 5)), rng.uniform(-0.999, 0.999, (7, 5))
-    np.testing.assert_array_equal(
-        _points_on_plane(range_m, sin_az),
-        point_on_plane(range_m.reshape(-1), sin_az.reshape(-1)).reshape(7, 5, 3))
+    for r, s in ((range_m, sin_az), (range_m[:, :1], sin_az), (3.0, sin_az[0])):
+        r, s = np.broadcast_arrays(np.asarray(r, float), s)
+        literal = np.stack([r * s, r * np.sqrt(np.clip(1 - s**2, 0, None)),
+                            np.zeros_like(r)], -1)
+        np.testing.assert_array_equal(point_on_plane(r, s), literal)
+    np.testing.assert_array_equal(point_on_plane(range_m[:, :1], sin_az),
+                                  point_on_plane(np.repeat(range_m[:, :1], 5, 1), sin_az))
 
 
 def _refine_peaks_previous(spectrum, config, channels, *, range_m, sin_azimuth,

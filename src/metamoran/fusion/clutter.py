@@ -87,8 +87,13 @@ def point_on_plane(range_m: np.ndarray, sin_azimuth: np.ndarray) -> np.ndarray:
     depend only on its range and x, so this point reproduces any elevation exactly.
     """
     range_m, sin_azimuth = np.broadcast_arrays(np.asarray(range_m, float), sin_azimuth)
+    # the two products written straight into the (..., 3) result (no stacked copies);
+    # the CLEAN refinement calls this on every round
+    points = np.zeros(range_m.shape + (3,), np.result_type(range_m, sin_azimuth))
+    np.multiply(range_m, sin_azimuth, out=points[..., 0])
     cos_az = np.sqrt(np.clip(1 - sin_azimuth**2, 0, None))
-    return np.stack([range_m * sin_azimuth, range_m * cos_az, np.zeros_like(range_m)], -1)
+    np.multiply(range_m, cos_az, out=points[..., 1])
+    return points
 
 
 def cancel_clutter(
@@ -379,33 +384,17 @@ _DENSE_CANDIDATE_FRACTION = 1 / 16
 """Above this fraction of candidate cells the full maximum filter is cheaper."""
 
 
-def _select_peaks(
-    heatmap: Heatmap, excess: np.ndarray, cells: np.ndarray, k: int, dynamic_range_db: float
-) -> list[tuple[int, int]]:
-    """Strongest separated local maxima above threshold in the region.
-
-    Equal to :func:`_select_peaks_literal`: the 5 x 5 local-maximum test (edges
-    replicated, as ``maximum_filter(mode="nearest")``) is evaluated only at the cells
-    that are above threshold and in the region, which is all the literal version keeps
-    of it; the candidates come out in the same (row-major) order.
-    """
-    candidate = (excess > 1) & cells[None, :]
-    r_idx, u_idx = np.nonzero(candidate)
-    if r_idx.size == 0:
-        return []
-    return _local_maxima_chosen(heatmap.magnitude, r_idx, u_idx, k, dynamic_range_db)
-
-
 def _select_peaks_in_region(
     heatmap: Heatmap, level: np.ndarray, cells: np.ndarray, k: int, dynamic_range_db: float
 ) -> list[tuple[int, int]]:
-    """:func:`_select_peaks` with ``excess = magnitude / level`` formed only in the region.
+    """Strongest separated local maxima above threshold in the region:
+    :func:`_select_peaks_literal` with ``excess = magnitude / level`` formed only there.
 
     ``level`` is the (clipped) threshold, any array broadcastable to the heatmap. Cells
     outside the region are never candidates, so the quotient (elementwise, the same
     values) is computed on the region's columns only and the candidates mapped back to
-    their columns, in the same row-major order; the local-maximum test and the choice
-    are :func:`_select_peaks`' (``test_select_peaks_in_region_equals_literal``).
+    their columns, in the same row-major order, for :func:`_local_maxima_chosen`
+    (``test_select_peaks_in_region_equals_literal``).
     """
     magnitude = heatmap.magnitude
     columns = np.flatnonzero(cells)
@@ -427,8 +416,14 @@ def _local_maxima_chosen(
     magnitude: np.ndarray, r_idx: np.ndarray, u_idx: np.ndarray, k: int,
     dynamic_range_db: float,
 ) -> list[tuple[int, int]]:
-    """The candidates (row-major) that are 5 x 5 local maxima, then
-    :func:`_strongest_separated` of them (the second half of :func:`_select_peaks`)."""
+    """The candidates (row-major) that are 5 x 5 local maxima, then the strongest
+    separated of them (:func:`_strongest_separated_fast`).
+
+    Equal to the second half of :func:`_select_peaks_literal`: the local-maximum test
+    (edges replicated, as ``maximum_filter(mode="nearest")``) is evaluated only at the
+    candidates, which is all the literal version keeps of it (the full filter when the
+    candidates are dense); the candidates keep their row-major order.
+    """
     if r_idx.size > _DENSE_CANDIDATE_FRACTION * magnitude.size:
         local_max = magnitude == ndimage.maximum_filter(
             magnitude, size=(_LOCAL_MAX_SIZE, _LOCAL_MAX_SIZE), mode="nearest")
@@ -586,11 +581,11 @@ def _refine_peaks(
 
     Notes
     -----
-    The grid points are built by :func:`_points_on_plane` (the same products as
-    :func:`point_on_plane`, without its broadcasting and stacking) and the range and
-    azimuth parabolas of all peaks go through one :func:`_parabola_vertices` call
-    (elementwise, so the same values): per-call overhead only, the arithmetic of every
-    point is unchanged (the same components to the bit on 12 seed-1 depth scenes).
+    The grid points are built by one :func:`point_on_plane` call on the (P, 3, 3) grids
+    (no flattening and reshaping) and the range and azimuth parabolas of all peaks go
+    through one :func:`_parabola_vertices` call (elementwise, so the same values):
+    per-call overhead only, the arithmetic of every point is unchanged (the same
+    components to the bit on 12 seed-1 depth scenes).
     """
     r = np.array(range_m, dtype=np.float64)
     u = np.array(sin_azimuth, dtype=np.float64)
@@ -601,7 +596,7 @@ def _refine_peaks(
         rr = np.broadcast_to((r[:, None] + offsets * dr)[:, :, None], (n_peaks, 3, 3))
         uu = np.broadcast_to(np.clip(u[:, None] + offsets * du, -0.999, 0.999)[:, None, :],
                              (n_peaks, 3, 3))
-        delays = round_trip_delays_s(_points_on_plane(rr, uu), channels).reshape(
+        delays = round_trip_delays_s(point_on_plane(rr, uu), channels).reshape(
             n_peaks, 9, -1)  # (P, 9, C)
         values = spectrum.at_delay(delays) * np.exp(-1j * carrier_phase_rad(delays, config))
         score = np.abs(values.sum(axis=-1)).reshape(n_peaks, 3, 3)
@@ -612,18 +607,6 @@ def _refine_peaks(
         dr *= _REFINE_STEP_SHRINK
         du *= _REFINE_STEP_SHRINK
     return r, np.clip(u, -0.999, 0.999)
-
-
-def _points_on_plane(range_m: np.ndarray, sin_azimuth: np.ndarray) -> np.ndarray:
-    """:func:`point_on_plane` of two float64 arrays of one shape, without its
-    broadcasting and stacking (the same three products, bit for bit)."""
-    points = np.zeros(range_m.shape + (3,))
-    np.multiply(range_m, sin_azimuth, out=points[..., 0])
-    cos_az = 1 - sin_azimuth**2
-    np.clip(cos_az, 0, None, out=cos_az)
-    np.sqrt(cos_az, out=cos_az)
-    np.multiply(range_m, cos_az, out=points[..., 1])
-    return points
 
 
 def _parabola_vertices(values: np.ndarray) -> np.ndarray:
