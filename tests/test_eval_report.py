@@ -76,7 +76,7 @@ def test_summary_headline_breakdowns_and_long_range():
     by_los = doc["breakdowns"]["depth_error_m"]["by_los"]
     assert by_los["PLOS"]["naive_fusion"]["median"] == pytest.approx(9.0)
     by_range = doc["breakdowns"]["depth_error_m"]["by_range"]
-    assert set(by_range) == {"0-20 m", "20-60 m", "60-90 m"}
+    assert set(by_range) == {"0-20 m", "20-60 m", "60-95 m"}
     assert doc["long_range_static"]["max_detected_range_m"] == 75.0
     car = doc["moving"]["by_label"]["car"]
     assert (car["n"], car["n_detected"], car["max_detected_range_m"]) == (2, 1, 250.0)

@@ -15,6 +15,7 @@ from metamoran.sim.scenarios import (
     ORIENTATION_CAR_YAWS_DEG,
     ORIENTATION_SIGN_YAWS_DEG,
     SCENARIOS,
+    _target_extent_m,
     make_scene,
     preset_for_range,
     scene_camera,
@@ -110,8 +111,9 @@ def _distance_m(scene) -> float:
 
 @pytest.mark.parametrize(("name", "index", "label", "distance_m"), [
     ("long-range-static", 0, "car", 60.0),
-    ("long-range-static", 12, "car", 90.0),  # the far end, at which the paper's cars are found
-    ("long-range-static", 13, "car", 60.0),  # cycled; the other site
+    ("long-range-static", 6, "car", 75.0),
+    ("long-range-static", 14, "car", 95.0),  # the far end, past the paper's 90 m limit
+    ("long-range-static", 15, "car", 60.0),  # cycled; the other site
     ("long-range-moving", 0, "car", 60.0),
     ("long-range-moving", 88, "person", LONG_RANGE_MOVING_DISTANCES_M[-1]),
     ("long-range-moving", 89, "stop sign", LONG_RANGE_MOVING_DISTANCES_M[-1]),
@@ -129,7 +131,10 @@ def test_long_range_targets_sit_on_a_grid_that_reaches_the_span_ends(name, index
 def test_long_range_grids_span_the_papers_ranges():
     static = np.array(LONG_RANGE_STATIC_DISTANCES_M)
     moving = np.array(LONG_RANGE_MOVING_DISTANCES_M)
-    assert static[0] == 60.0 and static[-1] == 90.0 and len(static) % 2 == 1
+    assert static[0] == 60.0 and len(static) % 2 == 1
+    # the far end is a car centre; its near side (the depth scored, at least the centre
+    # less the car's half size) must pass the paper's 90 m, to show where detection stops
+    assert static[-1] - _target_extent_m("car") > 90.0
     # the moving grid reaches past the car's and sign's 305 / 298 m and stays in the IF band
     assert moving[0] == 60.0 and 305.0 < moving[-1] <= 0.88 * PRESETS["range-320m"].max_range_m
     assert len(moving) == 30 and np.all(np.diff(moving) > 0)

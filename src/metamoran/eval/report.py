@@ -33,7 +33,7 @@ METHODS = ("metamoran", "naive_fusion", "monocular")
 METHOD_TITLES = {"metamoran": "Metamoran", "naive_fusion": "naive radar+camera",
                  "monocular": "monocular"}
 
-RANGE_BUCKETS_M = (("0-20 m", 0.0, 20.0), ("20-60 m", 20.0, 60.0), ("60-90 m", 60.0, 90.0))
+RANGE_BUCKETS_M = (("0-20 m", 0.0, 20.0), ("20-60 m", 20.0, 60.0), ("60-95 m", 60.0, 95.0))
 """Range buckets of the depth breakdown: the paper's 4.2 cm (0-20 m) and 11.6 cm
 (20-60 m) configurations (Sec. 9.1), plus the long-range static cars (Sec. 9.3)."""
 

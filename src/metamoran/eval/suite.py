@@ -12,8 +12,8 @@ References
 ----------
 Paper Sec. 8 (microbenchmarks: 81 line-of-sight reflectivity settings, 7 stop-sign and
 8 car orientations), Sec. 9.1 (146 depth samples at two clutter-rich sites, LOS and
-PLOS, car / person / stop sign, 3-58 m), Sec. 9.3 (static cars to 90 m, moving objects
-to 320 m), Sec. 9.5 (radar-only, 0-20 m).
+PLOS, car / person / stop sign, 3-58 m), Sec. 9.3 (static cars to 90 m, tried to 95 m;
+moving objects to 320 m), Sec. 9.5 (radar-only, 0-20 m).
 """
 
 from __future__ import annotations
@@ -51,7 +51,7 @@ class SuitePart:
 PAPER_SUITE = (
     SuitePart("depth-los", 73, "Sec. 9.1: 146 depth samples, half LOS"),
     SuitePart("depth-plos", 73, "Sec. 9.1: the other half partly occluded by carts"),
-    SuitePart("long-range-static", 30, "Sec. 9.3: static cars 60-90 m"),
+    SuitePart("long-range-static", 30, "Sec. 9.3: static cars 60-95 m (paper: to 90 m)"),
     SuitePart("long-range-moving", 90, "Sec. 9.3: moving car / person / sign 60-320 m"),
     SuitePart("radar-only", 36, "Sec. 9.5: camera failure, clutter-free, 0-20 m"),
     SuitePart("reflectivity", 81, "Sec. 8.1: 81 LOS settings, 10-50 m"),

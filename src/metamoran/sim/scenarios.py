@@ -13,7 +13,7 @@ Scenarios (:data:`SCENARIOS`):
     bystanders) and a roadside (a long wall and fence, a parked rail car, poles,
     trees). 4.2 cm bins below ~19 m, 11.6 cm to ~52 m, 30 cm beyond.
 ``long-range-static``
-    Sec. 9.3: a parked car at 60-90 m (:data:`LONG_RANGE_STATIC_DISTANCES_M`, 2.5 m
+    Sec. 9.3: a parked car at 60-95 m (:data:`LONG_RANGE_STATIC_DISTANCES_M`, 2.5 m
     steps cycled by index) at a cluttered site (30 cm bins).
 ``long-range-moving``
     Sec. 9.3: a moving car, person or stop sign at 60-320 m among static clutter about
@@ -92,11 +92,13 @@ _USABLE_FRACTION_OF_MAX_RANGE = 0.88
 (complex 1x: IF bandwidth 0.9 x sampling rate, TI SWRA553), so a preset is used only up
 to 88 % of its maximum range (the object's far side must still fall inside)."""
 
-LONG_RANGE_STATIC_DISTANCES_M = tuple(float(d) for d in np.arange(60.0, 90.01, 2.5))
-"""Distances of the ``long-range-static`` cars: 60-90 m in 2.5 m steps (paper Sec. 9.3:
-static cars "detectable to ~90 m"), cycled by scene index. The grid includes both ends,
-so that a run can show whether a car at 90 m is found; 13 points (odd), so the two sites
-(alternating by index) each see every distance over 26 scenes."""
+LONG_RANGE_STATIC_DISTANCES_M = tuple(float(d) for d in np.arange(60.0, 95.01, 2.5))
+"""Distances of the ``long-range-static`` cars (their centres): 60-95 m in 2.5 m steps,
+cycled by scene index. Paper Sec. 9.3: static cars are "no longer detectable beyond
+90 m", so the grid must reach past 90 m in *depth* (the car's near side, what the paper
+plots against lidar), which sits 1-2.4 m nearer than the centre: a grid ending at a 90 m
+centre tried depths only to ~88 m. 15 points (odd), so the two sites (alternating by
+index) each see every distance over 30 scenes."""
 
 _LONG_RANGE_MOVING_USABLE_M = (
     _USABLE_FRACTION_OF_MAX_RANGE * PRESETS["range-320m"].max_range_m - 3.0)
