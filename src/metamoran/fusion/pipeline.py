@@ -39,6 +39,7 @@ from .imaging import depth_image, reject_outliers, shifted_mono_points, sparse_r
 from .matched_filter import MatchedFilterResult, depth_grid, matched_filter
 from .occlusion import KNOWN_OCCLUDER_LABELS, _median_depth, assess_occlusion, choose_peak
 from .result import ObjectResult, PipelineResult
+from .size_prior import span_depth_bounds_m
 from .template import ChannelSet, elevation_zero_channels, static_channel_data
 from .weak import WeakBounds, load_bounds
 
@@ -81,6 +82,13 @@ class PipelineOptions:
         everything, as Algorithm 1 literally does.
     radar_only : bool
         Force the radar-only mode (paper Sec. 6.2) even when the camera is usable.
+    size_prior : bool
+        Also bound the depth search by the object's class and its mask's azimuth span
+        (:func:`metamoran.fusion.size_prior.span_depth_bounds_m`): the window's near end
+        is raised to the size floor (whole masks only) and its far end extended to the
+        size ceiling where the monocular window stops short of it (monocular networks
+        underestimate far objects by 2-4x often enough to lose them; notes/
+        fusion-accuracy.md, Session 6).
     class_consistency : bool
         Set aside P(d) peaks whose in-span strength is above the class bound or (for an
         object whose mask is not cut by an occluder) more than 20 dB below it
@@ -101,6 +109,7 @@ class PipelineOptions:
     mono_window: tuple[float, float] | None = (0.4, 2.5)
     radar_only: bool = False
     class_consistency: bool = True
+    size_prior: bool = True
 
 
 @dataclass
@@ -349,7 +358,22 @@ def _range_object(
         result.notes.append("cancelled known reflectors in span: "
                             + ", ".join(f"{i.label} {i.id}" for i, _ in known))
     samples = _cancel_known_reflectors(capture, samples, channels, known, target, options)
-    grid = _search_grid(config, contour, options)
+    span_bounds = None
+    if options.size_prior:
+        whole = not occlusion.truncated and not _touches_image_border(inst.mask)
+        span_bounds = span_depth_bounds_m(inst.label, target.span.width_rad,
+                                          pixel_rad=1.0 / float(capture.camera.K[0][0]),
+                                          whole=whole)
+        result.diagnostics["span_bounds_m"] = span_bounds
+    grid = _search_grid(config, contour, options, span_bounds=span_bounds)
+    if span_bounds is not None:
+        mono_grid = _search_grid(config, contour, options)
+        if mono_grid[0] != grid[0] or mono_grid[-1] != grid[-1]:
+            result.notes.append(
+                f"depth searched over [{grid[0]:.2f}, {grid[-1]:.2f}] m (monocular window "
+                f"[{mono_grid[0]:.2f}, {mono_grid[-1]:.2f}] m; a whole {inst.label} spanning "
+                f"{np.degrees(target.span.width_rad):.2f} deg lies at "
+                f"{span_bounds[0]:.2f}-{span_bounds[1]:.2f} m)")
     mf = matched_filter(samples, contour, config, channels, depths_m=grid,
                         coherent=options.coherent)
     ranged = _unknown_instances_ranged(capture, samples, channels, target, spans, options,
@@ -506,15 +530,33 @@ monocular median depth: the 5 % "clearly behind" gap of :func:`_known_reflectors
 (``max(0.5 m, 5 %)``), so the cancellation window never opens on the target itself."""
 
 
-def _search_grid(config, contour: Contour, options: PipelineOptions) -> np.ndarray:
-    """Depth grid of the search, limited by the monocular window when set."""
-    low, high = options.min_depth_m, options.max_depth_m or 0.98 * config.max_range_m
+def _touches_image_border(mask: np.ndarray) -> bool:
+    """Whether an instance mask reaches the left or right image edge (cut by the frame)."""
+    return bool(mask[:, 0].any() or mask[:, -1].any())
+
+
+def _search_grid(config, contour: Contour, options: PipelineOptions, *,
+                 span_bounds: tuple[float, float] | None = None) -> np.ndarray:
+    """Depth grid of the search, limited by the monocular window when set.
+
+    ``span_bounds`` (``(floor, ceiling)`` from :func:`span_depth_bounds_m`) raises the
+    near end to the floor and extends the far end to a finite ceiling. The whole range
+    is searched when the window is narrower than four range cells (the monocular depth
+    then says: beyond the radar's range).
+    """
+    full_low, full_high = options.min_depth_m, options.max_depth_m or 0.98 * config.max_range_m
+    low, high = full_low, full_high
     if options.mono_window is not None:
         reference = contour.reference_range_m
         low = max(low, options.mono_window[0] * reference)
         high = min(high, options.mono_window[1] * reference)
-        if high - low < 4 * config.range_resolution_m:  # monocular says: beyond range
-            low, high = options.min_depth_m, options.max_depth_m or 0.98 * config.max_range_m
+    if span_bounds is not None:
+        floor_m, ceiling_m = span_bounds
+        low = max(low, floor_m)
+        if np.isfinite(ceiling_m):
+            high = max(high, min(ceiling_m, full_high))
+    if high - low < 4 * config.range_resolution_m:
+        low, high = full_low, full_high
     return depth_grid(config, min_depth_m=low, max_depth_m=high)
 
 

@@ -1,0 +1,84 @@
+"""Depth bounds from class size and mask span (fusion.size_prior) and their use in the
+depth search window (fusion.pipeline)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from metamoran.fusion.pipeline import PipelineOptions, _search_grid
+from metamoran.fusion.size_prior import MASK_EDGE_UNCERTAINTY_PX, span_depth_bounds_m
+from metamoran.radar.config import PRESETS
+
+PIXEL_RAD = 1.0 / 1060.0  # the simulated camera's fx (1224 px, 60 deg)
+
+
+def _silhouette_span_and_depth(length_m, width_m, centre_m, azimuth_rad, yaw_rad):
+    """Exact azimuth span of a box's outline and the range of its nearest point."""
+    t = np.linspace(-0.5, 0.5, 81)
+    u = np.array([np.cos(yaw_rad), np.sin(yaw_rad)])
+    v = np.array([-np.sin(yaw_rad), np.cos(yaw_rad)])
+    c = centre_m * np.array([np.sin(azimuth_rad), np.cos(azimuth_rad)])
+    edges = [c + length_m * np.outer(t, u) + s * width_m / 2 * v for s in (-1, 1)]
+    edges += [c + width_m * np.outer(t, v) + s * length_m / 2 * u for s in (-1, 1)]
+    points = np.concatenate(edges)
+    azimuth = np.arctan2(points[:, 0], points[:, 1])
+    return float(azimuth.max() - azimuth.min()), float(np.hypot(*points.T).min())
+
+
+@pytest.mark.parametrize(("length_m", "width_m"), [(4.5, 1.8), (4.0, 1.55), (5.0, 1.9)])
+def test_car_depth_lies_inside_its_span_bounds_for_any_pose_and_edge_error(length_m, width_m):
+    """Random poses (centre 3-95 m, azimuth +-30 deg, any yaw) and mask edges off by up
+    to the allowed pixels each way: the near-surface depth is never outside the bounds."""
+    rng = np.random.default_rng(7)
+    for _ in range(400):
+        span, depth = _silhouette_span_and_depth(
+            length_m, width_m, rng.uniform(3.0, 95.0), rng.uniform(-0.52, 0.52),
+            rng.uniform(0.0, 2 * np.pi))
+        error_rad = rng.uniform(-1, 1, 2).sum() * MASK_EDGE_UNCERTAINTY_PX * PIXEL_RAD
+        floor_m, ceiling_m = span_depth_bounds_m("car", span + error_rad, pixel_rad=PIXEL_RAD,
+                                                 whole=True)
+        assert floor_m <= depth <= ceiling_m
+
+
+def test_bounds_are_tight_enough_to_exclude_near_clutter():
+    # a car 1.8 m wide end-on at 17.3 m (depth-los seed 41 #6 had 3.3 m ground chosen)
+    span = 2 * np.arctan(0.9 / 17.3)
+    floor_m, ceiling_m = span_depth_bounds_m("car", span, pixel_rad=PIXEL_RAD, whole=True)
+    assert 6.0 < floor_m < 17.3 < ceiling_m < 60.0
+    # a cut mask spans less than the object: only the ceiling holds
+    cut_floor, cut_ceiling = span_depth_bounds_m("car", span, pixel_rad=PIXEL_RAD, whole=False)
+    assert cut_floor == 0.0 and cut_ceiling == ceiling_m
+    # a far, eroded walker mask of 5 px (55.9 m, seed-0 depth-los #31): floor well short
+    floor_m, ceiling_m = span_depth_bounds_m("person", 5 * PIXEL_RAD, pixel_rad=PIXEL_RAD,
+                                             whole=True)
+    assert floor_m < 30.0 and ceiling_m == float("inf")  # narrower than the margin
+
+
+def test_bounds_reject_bad_input_and_unknown_classes():
+    assert span_depth_bounds_m("cart", 0.1, pixel_rad=PIXEL_RAD, whole=True) == (0.0, np.inf)
+    assert span_depth_bounds_m("car", 0.0, pixel_rad=PIXEL_RAD, whole=True) == (0.0, np.inf)
+    assert span_depth_bounds_m("car", np.nan, pixel_rad=PIXEL_RAD, whole=True) == (0.0, np.inf)
+    with pytest.raises(ValueError, match="pixel_rad"):
+        span_depth_bounds_m("car", 0.1, pixel_rad=0.0, whole=True)
+
+
+class _Contour:
+    def __init__(self, reference_range_m):
+        self.reference_range_m = reference_range_m
+
+
+def test_search_grid_takes_the_floor_and_extends_to_a_finite_ceiling():
+    config = PRESETS["range-120m"]
+    options = PipelineOptions()
+    contour = _Contour(32.0)  # monocular 32 m: window 12.8-80 m
+    mono = _search_grid(config, contour, options)
+    assert mono[0] == pytest.approx(12.8, abs=0.2) and mono[-1] == pytest.approx(80.0, abs=0.2)
+    # a car at 85 m spanning ~1.5 deg: floor 25 m, ceiling 119 m
+    grid = _search_grid(config, contour, options, span_bounds=(25.0, 110.0))
+    assert grid[0] == pytest.approx(25.0, abs=0.2) and grid[-1] == pytest.approx(110.0, abs=0.2)
+    # a ceiling inside the monocular window does not narrow it; an infinite one is ignored
+    grid = _search_grid(config, contour, options, span_bounds=(0.0, 50.0))
+    assert grid[0] == mono[0] and grid[-1] == mono[-1]
+    grid = _search_grid(config, contour, options, span_bounds=(0.0, np.inf))
+    assert grid[-1] == mono[-1]
