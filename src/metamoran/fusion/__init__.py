@@ -18,6 +18,8 @@ Stages and modules (paper sections in brackets):
 ``weak``               per-class received-strength bounds vs distance, fitted and
                        shipped as ``data/weak_reflection_bounds.json`` [Sec. 4.3]
 ``occlusion``          occluder detection from masks; farther/closer peak rule [Sec. 6.1]
+``size_prior``         depth floor / ceiling from class size and mask span (bounds the
+                       search beside the monocular window) [Sec. 4]
 ``imaging``            sparse peaks + shifted contour + per-azimuth-bin outlier
                        rejection = depth image; modified Hausdorff error [Sec. 5, Alg. 2]
 ``baselines``          naive fusion and monocular depth [Sec. 7]
