@@ -88,7 +88,11 @@ def test_known_reflector_behind_is_not_ranged_on_the_target():
     assert [i.id for i, _ in known] == [60]
     channels = pl.elevation_zero_channels(capture.array)
     samples = pl.static_channel_data(pl._calibrated_cube(capture), channels)
-    cleaned = pl._cancel_known_reflectors(capture, samples, channels, known, target, OPTIONS)
+    cleaned, cancelled = pl._cancel_known_reflectors(capture, samples, channels, known,
+                                                     target, OPTIONS)
+    # the facade was ranged behind the person (its front at 25 m) and cancelled there
+    ((facade_id, near_m, far_m),) = cancelled
+    assert facade_id == 60 and near_m < 25.0 < far_m and near_m > 20.0
 
     def person_peak(data):
         heatmap = range_azimuth_heatmap(data, capture.config, channels,

@@ -1,5 +1,5 @@
-"""Depth bounds from class size and mask span (fusion.size_prior) and their use in the
-depth search window (fusion.pipeline)."""
+"""Depth bounds from class size and mask span (fusion.size_prior), their use in the depth
+search window, and the closer-peak rule once hidden returns are gone (fusion.pipeline)."""
 
 from __future__ import annotations
 
@@ -82,3 +82,23 @@ def test_search_grid_takes_the_floor_and_extends_to_a_finite_ceiling():
     assert grid[0] == mono[0] and grid[-1] == mono[-1]
     grid = _search_grid(config, contour, options, span_bounds=(0.0, np.inf))
     assert grid[-1] == mono[-1]
+
+
+def test_hidden_instances_whose_returns_are_gone_no_longer_trigger_the_closer_peak_rule():
+    from metamoran.fusion.occlusion import OcclusionAssessment, choose_peak
+    from metamoran.fusion.pipeline import _hidden_with_returns_left
+
+    hides = OcclusionAssessment(False, in_front_of=(5, 7), mono_depth_m=8.5,
+                                in_front_of_mono_depth_m=(24.0, 30.0))
+    assert _hidden_with_returns_left(hides, removed=set()) is hides
+    assert _hidden_with_returns_left(hides, removed={9}) is hides
+    partly = _hidden_with_returns_left(hides, removed={5})
+    assert partly.in_front_of == (7,) and partly.in_front_of_mono_depth_m == (30.0,)
+    assert partly.mono_depth_m == 8.5 and not partly.truncated
+    # near clutter at 6 m and the car at 19.2 m (held-out depth-los 51/15, whose fence
+    # had been ranged and cancelled): with every hidden return gone, the strongest stays
+    d = np.linspace(5.0, 25.0, 2001)
+    power = (0.13 * np.exp(-((d - 6.1) / 0.15) ** 2) + np.exp(-((d - 19.2) / 0.15) ** 2))
+    assert abs(choose_peak(d, power, hides)[0] - 6.1) < 0.05
+    depth_m, why = choose_peak(d, power, _hidden_with_returns_left(hides, removed={5, 7}))
+    assert abs(depth_m - 19.2) < 0.05 and why == "strongest peak"

@@ -357,7 +357,8 @@ def _range_object(
     if known:
         result.notes.append("cancelled known reflectors in span: "
                             + ", ".join(f"{i.label} {i.id}" for i, _ in known))
-    samples = _cancel_known_reflectors(capture, samples, channels, known, target, options)
+    samples, cancelled = _cancel_known_reflectors(capture, samples, channels, known, target,
+                                                  options)
     span_bounds = None
     if options.size_prior:
         whole = not occlusion.truncated and not _touches_image_border(inst.mask)
@@ -402,9 +403,21 @@ def _range_object(
         result.notes.append("P(d) set to 0 over segmented unknown instances: " + ", ".join(
             f"{r.id} [{r.depth_m - config.range_resolution_m:.2f}, {r.far_edge_m:.2f}] m"
             for r in explained))
+    tail_m = max(0.3, 2.0 * config.range_resolution_m)
+    best_m = float(mf.depths_m[int(np.argmax(power))])
+    hidden = occlusion
+    if span_bounds is None or span_bounds[0] <= best_m <= span_bounds[1]:
+        # a cancelled reflector still answering at the strongest peak was not removed
+        gone = {i for i, near_m, far_m in cancelled
+                if not near_m - tail_m <= best_m <= far_m + tail_m}
+        hidden = _hidden_with_returns_left(occlusion, removed=gone | {r.id for r in explained})
+    if hidden is not occlusion:
+        result.notes.append("instances hidden behind it already cancelled or set to 0: "
+                            + ", ".join(str(i) for i in occlusion.in_front_of
+                                        if i not in hidden.in_front_of))
     # the occluder's range tail: its sidelobes spread about two resolution cells
-    depth, why = choose_peak(mf.depths_m, power, occlusion, occluder=occluder_depth,
-                             margin_m=max(0.3, 2.0 * config.range_resolution_m))
+    depth, why = choose_peak(mf.depths_m, power, hidden, occluder=occluder_depth,
+                             margin_m=tail_m)
     depth = _refine_on_grid(mf, depth)
     score = _robust_z(mf.power, mf.power[int(np.argmin(np.abs(mf.depths_m - depth)))])
     result.confidence = float(1.0 / (1.0 + np.exp(-(score - options.detection_threshold) / 2)))
@@ -466,9 +479,13 @@ def _cancel_known_reflectors(
     for its columns (a building seen within a person's span at 10 m was "ranged" at the
     person's depth, 10.5 m, and the person cancelled). The relative order of two masks'
     monocular depths is what the occlusion reasoning trusts too (Sec. 6.1).
+
+    Returns the samples and ``(id, near, far)`` of each reflector ranged and cancelled:
+    the depth interval its peaks were cancelled over, metres.
     """
     config, spacing = capture.config, capture.array.element_spacing_m
     own_depth_m = _median_depth(target.instance.mask, capture.mono_depth_m)
+    cancelled = []
     for inst, inst_span in known:
         contour = extract_contour(inst.mask, capture.mono_depth_m, capture.camera,
                                   capture.extrinsics, label=inst.label,
@@ -496,7 +513,35 @@ def _cancel_known_reflectors(
 
         samples = cancel_peaks(samples, config, channels, element_spacing_m=spacing,
                                region=region, threshold=threshold, max_cycles=15).residual
-    return samples
+        cancelled.append((inst.id, occluder_depth - 0.3, occluder_depth + extent))
+    return samples, tuple(cancelled)
+
+
+def _hidden_with_returns_left(occlusion, *, removed: set[int]):
+    """The occlusion assessment without the hidden instances (``in_front_of``) whose
+    returns are already gone from P(d): known reflectors ranged and cancelled, unknown
+    instances ranged and set to 0.
+
+    The closer-peak rule (Sec. 6.1) guards against taking the return of an instance
+    the object hides for the object's own; once that return is removed, the rule has
+    nothing to guard against, and a closer candidate is only near-range clutter. The
+    caller applies this only when the strongest peak left is at a depth the object's
+    size allows (:func:`span_depth_bounds_m`): a large reflector such as an oblique
+    facade is cancelled around the depth ranged from its own columns, and its return
+    inside the object's span can lie metres nearer and survive (held-out depth-los
+    51/20: facade ranged at 45.4 m, its residue at 43.3 m, beyond a stop sign's 36.2 m
+    ceiling). Nor does the caller count a cancelled reflector whose cancellation
+    interval still holds the strongest peak (seed-0 depth-los 61: a facade ranged and
+    cancelled at 39.9 m still gave the strongest peak at 39.95 m inside a person's
+    span). Returns ``occlusion`` itself when nothing changes.
+    """
+    keep = [k for k, i in enumerate(occlusion.in_front_of) if i not in removed]
+    if len(keep) == len(occlusion.in_front_of):
+        return occlusion
+    depths = occlusion.in_front_of_mono_depth_m
+    return replace(occlusion, in_front_of=tuple(occlusion.in_front_of[k] for k in keep),
+                   in_front_of_mono_depth_m=tuple(depths[k] for k in keep
+                                                  if k < len(depths)))
 
 
 def _range_in_own_window(
