@@ -359,13 +359,8 @@ def _range_object(
                             + ", ".join(f"{i.label} {i.id}" for i, _ in known))
     samples, cancelled = _cancel_known_reflectors(capture, samples, channels, known, target,
                                                   options)
-    span_bounds = None
-    if options.size_prior:
-        whole = not occlusion.truncated and not _touches_image_border(inst.mask)
-        span_bounds = span_depth_bounds_m(inst.label, target.span.width_rad,
-                                          pixel_rad=1.0 / float(capture.camera.K[0][0]),
-                                          whole=whole)
-        result.diagnostics["span_bounds_m"] = span_bounds
+    span_bounds = _span_bounds(capture, target, occlusion) if options.size_prior else None
+    result.diagnostics["span_bounds_m"] = span_bounds
     grid = _search_grid(config, contour, options, span_bounds=span_bounds)
     if span_bounds is not None:
         mono_grid = _search_grid(config, contour, options)
@@ -404,13 +399,9 @@ def _range_object(
             f"{r.id} [{r.depth_m - config.range_resolution_m:.2f}, {r.far_edge_m:.2f}] m"
             for r in explained))
     tail_m = max(0.3, 2.0 * config.range_resolution_m)
-    best_m = float(mf.depths_m[int(np.argmax(power))])
-    hidden = occlusion
-    if span_bounds is None or span_bounds[0] <= best_m <= span_bounds[1]:
-        # a cancelled reflector still answering at the strongest peak was not removed
-        gone = {i for i, near_m, far_m in cancelled
-                if not near_m - tail_m <= best_m <= far_m + tail_m}
-        hidden = _hidden_with_returns_left(occlusion, removed=gone | {r.id for r in explained})
+    hidden = _hidden_with_returns_left(
+        occlusion, removed=_returns_removed(mf.depths_m, power, span_bounds, cancelled,
+                                            explained, tail_m=tail_m))
     if hidden is not occlusion:
         result.notes.append("instances hidden behind it already cancelled or set to 0: "
                             + ", ".join(str(i) for i in occlusion.in_front_of
@@ -517,6 +508,29 @@ def _cancel_known_reflectors(
     return samples, tuple(cancelled)
 
 
+def _span_bounds(capture: Capture, target: _Target, occlusion) -> tuple[float, float]:
+    """:func:`span_depth_bounds_m` of the target (its floor only for a whole mask: not cut
+    by an occluder in front, nor by the image's left or right edge)."""
+    inst = target.instance
+    whole = not occlusion.truncated and not _touches_image_border(inst.mask)
+    return span_depth_bounds_m(inst.label, target.span.width_rad,
+                               pixel_rad=1.0 / float(capture.camera.K[0][0]), whole=whole)
+
+
+def _returns_removed(depths_m: np.ndarray, power: np.ndarray, span_bounds, cancelled,
+                     explained, *, tail_m: float) -> set[int]:
+    """Ids of the instances whose return is gone from P(d) (see
+    :func:`_hidden_with_returns_left` for the two guards): none when the strongest peak
+    is at a depth the object's size rules out; else the unknown instances set to 0 and
+    the cancelled reflectors whose interval (+- ``tail_m``) does not hold that peak."""
+    best_m = float(depths_m[int(np.argmax(power))])
+    if span_bounds is not None and not span_bounds[0] <= best_m <= span_bounds[1]:
+        return set()
+    gone = {i for i, near_m, far_m in cancelled
+            if not near_m - tail_m <= best_m <= far_m + tail_m}
+    return gone | {r.id for r in explained}
+
+
 def _hidden_with_returns_left(occlusion, *, removed: set[int]):
     """The occlusion assessment without the hidden instances (``in_front_of``) whose
     returns are already gone from P(d): known reflectors ranged and cancelled, unknown
@@ -524,13 +538,13 @@ def _hidden_with_returns_left(occlusion, *, removed: set[int]):
 
     The closer-peak rule (Sec. 6.1) guards against taking the return of an instance
     the object hides for the object's own; once that return is removed, the rule has
-    nothing to guard against, and a closer candidate is only near-range clutter. The
-    caller applies this only when the strongest peak left is at a depth the object's
-    size allows (:func:`span_depth_bounds_m`): a large reflector such as an oblique
-    facade is cancelled around the depth ranged from its own columns, and its return
-    inside the object's span can lie metres nearer and survive (held-out depth-los
-    51/20: facade ranged at 45.4 m, its residue at 43.3 m, beyond a stop sign's 36.2 m
-    ceiling). Nor does the caller count a cancelled reflector whose cancellation
+    nothing to guard against, and a closer candidate is only near-range clutter.
+    :func:`_returns_removed` counts returns as gone only when the strongest peak left is
+    at a depth the object's size allows (:func:`span_depth_bounds_m`): a large
+    reflector such as an oblique facade is cancelled around the depth ranged from its
+    own columns, and its return inside the object's span can lie metres nearer and
+    survive (held-out depth-los 51/20: facade ranged at 45.4 m, its residue at 43.3 m,
+    beyond a stop sign's 36.2 m ceiling). Nor does it count a cancelled reflector whose cancellation
     interval still holds the strongest peak (seed-0 depth-los 61: a facade ranged and
     cancelled at 39.9 m still gave the strongest peak at 39.95 m inside a person's
     span). Returns ``occlusion`` itself when nothing changes.
