@@ -102,3 +102,28 @@ def test_hidden_instances_whose_returns_are_gone_no_longer_trigger_the_closer_pe
     assert abs(choose_peak(d, power, hides)[0] - 6.1) < 0.05
     depth_m, why = choose_peak(d, power, _hidden_with_returns_left(hides, removed={5, 7}))
     assert abs(depth_m - 19.2) < 0.05 and why == "strongest peak"
+
+
+def test_a_far_car_whose_monocular_depth_is_far_too_short_is_still_ranged():
+    """End to end on a simulated long-range-static capture (car at 67.6 m). Scaling the
+    monocular depth map by 0.3 (REFERENCE.md: networks put cars at 80-100 m at a few
+    metres) moves the 0.4-2.5x window's far end to ~27 m: without the size prior the
+    pipeline ranges clutter 62 m short; with it the span's ceiling reopens the search."""
+    import dataclasses
+
+    from metamoran.fusion.pipeline import run_pipeline
+    from metamoran.sim.bundle import simulated_capture
+
+    capture = simulated_capture("long-range-static", seed=5, index=4, image=False)
+    (truth,) = capture.truth
+    short = dataclasses.replace(capture, mono_depth_m=capture.mono_depth_m * np.float32(0.3))
+
+    def error_m(cap, size_prior):
+        options = PipelineOptions(object_ids=(truth.id,), size_prior=size_prior)
+        (obj,) = run_pipeline(cap, options=options).objects
+        assert obj.status == "ok"
+        return obj.depth_m - truth.depth_m
+
+    assert abs(error_m(capture, True)) < 0.9  # 3 range cells at 30 cm
+    assert abs(error_m(short, True)) < 0.9
+    assert error_m(short, False) < -30.0  # the monocular window alone loses the car
