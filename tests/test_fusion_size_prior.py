@@ -127,3 +127,18 @@ def test_a_far_car_whose_monocular_depth_is_far_too_short_is_still_ranged():
     assert abs(error_m(capture, True)) < 0.9  # 3 range cells at 30 cm
     assert abs(error_m(short, True)) < 0.9
     assert error_m(short, False) < -30.0  # the monocular window alone loses the car
+
+
+def test_p_of_d_beyond_the_size_ceiling_is_set_aside_but_never_all_of_it():
+    from metamoran.fusion.pipeline import _within_ceiling
+
+    d = np.linspace(5.0, 60.0, 1101)
+    # a stop sign at 22.5 m and the facade behind it at 38.5 m, stronger (dev plos 44/20)
+    power = 0.4 * np.exp(-((d - 22.5) / 0.2) ** 2) + np.exp(-((d - 38.5) / 0.3) ** 2)
+    cut, changed = _within_ceiling(d, power, 28.6)
+    assert changed and np.all(cut[d > 28.6] == 0) and np.array_equal(cut[d <= 28.6],
+                                                                      power[d <= 28.6])
+    assert abs(d[np.argmax(cut)] - 22.5) < 0.06
+    assert _within_ceiling(d, power, np.inf) == (power, False)
+    assert _within_ceiling(d, power, 70.0)[1] is False  # nothing beyond
+    assert _within_ceiling(d, power, 4.0)[1] is False  # nothing would be left

@@ -398,6 +398,11 @@ def _range_object(
         result.notes.append("P(d) set to 0 over segmented unknown instances: " + ", ".join(
             f"{r.id} [{r.depth_m - config.range_resolution_m:.2f}, {r.far_edge_m:.2f}] m"
             for r in explained))
+    if span_bounds is not None:
+        power, cut = _within_ceiling(mf.depths_m, power, span_bounds[1])
+        if cut:
+            result.notes.append(f"P(d) beyond {span_bounds[1]:.2f} m set aside (farther than "
+                                f"a {inst.label} spanning its mask can be)")
     tail_m = max(0.3, 2.0 * config.range_resolution_m)
     hidden = _hidden_with_returns_left(
         occlusion, removed=_returns_removed(mf.depths_m, power, span_bounds, cancelled,
@@ -515,6 +520,25 @@ def _span_bounds(capture: Capture, target: _Target, occlusion) -> tuple[float, f
     whole = not occlusion.truncated and not _touches_image_border(inst.mask)
     return span_depth_bounds_m(inst.label, target.span.width_rad,
                                pixel_rad=1.0 / float(capture.camera.K[0][0]), whole=whole)
+
+
+def _within_ceiling(depths_m: np.ndarray, power: np.ndarray,
+                    ceiling_m: float) -> tuple[np.ndarray, bool]:
+    """P(d) set to 0 beyond the size ceiling (:func:`span_depth_bounds_m`), and whether
+    anything was cut. Unchanged when the ceiling is infinite, nothing non-zero lies
+    beyond it, or nothing non-zero would be left.
+
+    The search window itself reaches past the ceiling where the monocular window does
+    (:func:`_search_grid` only extends it), so the window's far part can hold facades
+    behind the object; the peak rules ("farther peak", "peak behind the occluder")
+    then took them (notes/fusion-accuracy.md, Session 6).
+    """
+    if not np.isfinite(ceiling_m):
+        return power, False
+    beyond = depths_m > ceiling_m
+    if not np.any(beyond & (power > 0)) or not np.any(~beyond & (power > 0)):
+        return power, False
+    return np.where(beyond, 0.0, power), True
 
 
 def _returns_removed(depths_m: np.ndarray, power: np.ndarray, span_bounds, cancelled,
