@@ -25,13 +25,17 @@ print(len(calls), "cancel_peaks calls", len(mfcalls), "matched_filter calls", fl
 reps = int(sys.argv[2]) if len(sys.argv) > 2 else 3
 def tm(f, a, k):
     t = time.process_time(); r = f(*a, **k); return time.process_time() - t, r
-to = tn = 0.0; same = True; stats = []
-for a, k in calls:
+def paired(old_fn, new_fn, a, k):
+    """Median CPU time of old and new over ``reps`` alternated calls, and their last results."""
     o, n = [], []
     for _ in range(reps):
-        dt, ro = tm(oldc.cancel_peaks, a, k); o.append(dt)
-        dt, rn = tm(newc.cancel_peaks, a, k); n.append(dt)
-    to += np.median(o); tn += np.median(n)
+        dt, ro = tm(old_fn, a, k); o.append(dt)
+        dt, rn = tm(new_fn, a, k); n.append(dt)
+    return np.median(o), np.median(n), ro, rn
+to = tn = 0.0; same = True; stats = []
+for a, k in calls:
+    mo, mn, ro, rn = paired(oldc.cancel_peaks, newc.cancel_peaks, a, k)
+    to += mo; tn += mn
     ok = (len(ro.components) == len(rn.components) and ro.n_cycles == rn.n_cycles and ro.stop_reason == rn.stop_reason)
     same &= ok
     if ok and ro.components:
@@ -49,10 +53,7 @@ print("calls", len(calls), "same counts/cycles/stop", same, "components", sum(s_
 print(f"cancel_peaks old {to:.3f} new {tn:.3f} ratio {to/tn:.2f} same {same} maxdiff {maxd:.3g}")
 to = tn = 0.0; maxd = 0.0
 for a, k in mfcalls:
-    o, n = [], []
-    for _ in range(reps):
-        dt, ro = tm(oldmf.matched_filter, a, k); o.append(dt)
-        dt, rn = tm(newmf.matched_filter, a, k); n.append(dt)
-    to += np.median(o); tn += np.median(n)
+    mo, mn, ro, rn = paired(oldmf.matched_filter, newmf.matched_filter, a, k)
+    to += mo; tn += mn
     maxd = max(maxd, float(np.abs(ro.power - rn.power).max() / np.abs(ro.power).max()))
 print(f"matched_filter old {to:.3f} new {tn:.3f} ratio {to/tn:.2f} maxreldiff {maxd:.3g}")
