@@ -568,10 +568,10 @@ def _hidden_with_returns_left(occlusion, *, removed: set[int]):
     reflector such as an oblique facade is cancelled around the depth ranged from its
     own columns, and its return inside the object's span can lie metres nearer and
     survive (held-out depth-los 51/20: facade ranged at 45.4 m, its residue at 43.3 m,
-    beyond a stop sign's 36.2 m ceiling). Nor does it count a cancelled reflector whose cancellation
-    interval still holds the strongest peak (seed-0 depth-los 61: a facade ranged and
-    cancelled at 39.9 m still gave the strongest peak at 39.95 m inside a person's
-    span). Returns ``occlusion`` itself when nothing changes.
+    beyond a stop sign's 36.2 m ceiling). Nor does it count a cancelled reflector whose
+    cancellation interval still holds the strongest peak (seed-0 depth-los 61: a facade
+    ranged and cancelled at 39.9 m still gave the strongest peak at 39.95 m inside a
+    person's span). Returns ``occlusion`` itself when nothing changes.
     """
     keep = [k for k, i in enumerate(occlusion.in_front_of) if i not in removed]
     if len(keep) == len(occlusion.in_front_of):
