@@ -158,3 +158,44 @@ def test_quantize_int16_equals_the_writers_rounding_and_clipping():
     assert quantize_int16(cube).tobytes() == expected.tobytes()  # -0.0 becomes +0.0 too
     with pytest.raises(ValueError, match="finite"):
         quantize_int16(np.array([np.nan + 0j], np.complex64))
+
+
+def test_bystander_truths_are_the_other_objects_at_the_truth_instant():
+    from metamoran.sim.bundle import bystander_truths, object_truth
+    from metamoran.sim.scenarios import make_scene
+    from metamoran.types import OBJECT_LABELS
+
+    scene = make_scene("depth-los", seed=3, index=0)
+    others = bystander_truths("depth-los", seed=3, index=0)
+    expected = {o.instance_id for o in scene.objects
+                if o.label in OBJECT_LABELS and not o.of_interest}
+    assert expected and {t.id for t in others} == expected
+    capture = simulated_capture("depth-los", seed=3, index=0, camera=False, lidar=False)
+    target = next(o for o in scene.objects if o.of_interest)
+    # the same instant as the bundle's truth.json
+    time_s = capture.truth[0].extra["time_s"]
+    assert object_truth(scene, target, time_s=time_s) == capture.truth[0]
+    assert all(t.extra["time_s"] == time_s for t in others)
+    some = sorted(expected)[:2]
+    assert {t.id for t in bystander_truths("depth-los", seed=3, index=0, ids=tuple(some))} \
+        == set(some)
+
+
+def test_evaluated_depth_scene_scores_its_bystanders_in_the_default_mode():
+    from metamoran.eval.scene import evaluate_scene
+    from metamoran.fusion.geometry import mask_cut_by_frame
+
+    record = evaluate_scene({"scenario": "depth-los", "seed": 3, "index": 0})
+    default = record["default_mode"]
+    capture = simulated_capture("depth-los", seed=3, index=0, image=False, lidar=False)
+    whole = {inst.id for inst in capture.segmentation.instances
+             if inst.label in ("car", "person", "stop sign") and inst.id != 1
+             and inst.mask.any() and not mask_cut_by_frame(inst.mask)}
+    assert {b["id"] for b in default["bystanders"]} == whole
+    assert [o["id"] for o in default["objects"]] == [o["id"] for o in record["objects"]]
+    for entry in default["bystanders"]:
+        assert entry["status"] in ("ok", "not_found", "occluded", "out_of_fov")
+        assert 0.0 <= entry["visible_fraction"] <= 1.0
+        assert entry["beyond_passband"] == (entry["truth_depth_m"]
+                                            > capture.config.if_passband_range_m)
+    assert record["timing_s"]["default_mode"] > 0

@@ -37,6 +37,14 @@ RANGE_BUCKETS_M = (("0-20 m", 0.0, 20.0), ("20-60 m", 20.0, 60.0), ("60-95 m", 6
 """Range buckets of the depth breakdown: the paper's 4.2 cm (0-20 m) and 11.6 cm
 (20-60 m) configurations (Sec. 9.1), plus the long-range static cars (Sec. 9.3)."""
 
+GROSS_ERROR_M = 2.0
+"""A depth error larger than this, metres (about half a car's length), is another
+reflector's range, not a coarse estimate of the object's own."""
+
+MOSTLY_HIDDEN_FRACTION = 0.3
+"""Objects of which less than this fraction of the radar-visible surface is seen (the
+rest hidden by objects in front: truth ``visible_fraction``) are "mostly hidden"."""
+
 STATIC_DETECTION_TOLERANCE_CELLS = 3
 """A static long-range car counts as detected when Metamoran's depth is within this
 many range resolution cells of the truth (as for moving objects, scene.py)."""
@@ -99,6 +107,7 @@ def summarize(outcomes: Sequence, *, suite: str = "paper", limit: int | None = N
                        for key in ("depth_error_m", "imaging_error_m")},
         "samples": [_sample(o) for o in depth_objects + static_objects],
         "long_range_static": _long_range_static(static_objects),
+        "default_mode": _default_mode(by_kind["depth"]),
         "moving": _moving(by_kind["moving"]),
         "radar_only": _radar_only(by_kind["radar_only"]),
         "reflectivity": _reflectivity(by_kind["reflectivity"]),
@@ -123,6 +132,40 @@ def _objects(records: list[dict], *, exclude_scenario: str | None = None,
         for obj in record["objects"]:
             out.append(dict(obj, scenario=scenario, spec=record.get("spec", {})))
     return out
+
+
+def _default_mode(records: list[dict]) -> dict:
+    """The simulated depth scenes ranged as ``metamoran run`` ranges by default (every
+    car, person and stop sign): the targets of the 3-58 m scenes, and every scene's
+    other cars, persons and signs in view ("bystanders"), by why one may be beyond the
+    radar's reach: farther than the configuration's IF pass band, or mostly hidden."""
+    runs = [r for r in records if r.get("default_mode") is not None]
+    targets = [o for r in runs if r.get("scenario") != "long-range-static"
+               for o in r["default_mode"]["objects"]]
+    others = [o for r in runs for o in r["default_mode"]["bystanders"]]
+    beyond = [o for o in others if o["beyond_passband"]]
+    hidden = [o for o in others if not o["beyond_passband"]
+              and (o.get("visible_fraction") or 0.0) < MOSTLY_HIDDEN_FRACTION]
+    rest = [o for o in others if o not in beyond and o not in hidden]
+    groups = {"targets": targets, "bystanders": others, "bystanders_in_view": rest,
+              "bystanders_beyond_passband": beyond, "bystanders_mostly_hidden": hidden}
+    return {"n_scenes": len(runs),
+            "groups": {name: _group_summary(g) for name, g in groups.items()},
+            "bystanders_by_label": {label: _group_summary([o for o in others
+                                                            if o["label"] == label])
+                                    for label in ("car", "person", "stop sign")}}
+
+
+def _group_summary(objects: list[dict]) -> dict:
+    errors = [abs(e) for e in (o["depth_error_m"].get("metamoran") for o in objects)
+              if e is not None]
+    statuses = defaultdict(int)
+    for obj in objects:
+        statuses[obj["status"]] += 1
+    return {"n": len(objects), "statuses": dict(statuses),
+            "depth_error_m": _method_summaries(objects, "depth_error_m"),
+            "gross_error_fraction": (sum(e > GROSS_ERROR_M for e in errors) / len(errors)
+                                     if errors else None)}
 
 
 def _notes(records: list[dict]) -> dict:
@@ -324,8 +367,9 @@ def project_full_suite(records: list[dict], *, suite: str = "paper",
     Notes
     -----
     Pipeline stages are nested in ``total``; ``stage_s`` splits ``total`` into them
-    and adds ``simulate``. Wall seconds on a shared machine include waiting for the CPU;
-    the CPU projection does not.
+    and adds ``simulate`` and ``default_mode`` (the second pipeline run of a simulated
+    depth scene, :mod:`metamoran.eval.scene`). Wall seconds on a shared machine include
+    waiting for the CPU; the CPU projection does not.
     """
     from .suite import SUITES
 
@@ -365,9 +409,9 @@ def project_full_suite(records: list[dict], *, suite: str = "paper",
 
 def _stage_timing(timing: dict) -> dict:
     """A scene's wall seconds with ``scene`` (whole evaluation) and ``other`` (beyond
-    ``simulate`` + pipeline ``total``) filled in."""
+    ``simulate`` + pipeline ``total`` + the ``default_mode`` rerun) filled in."""
     timing = {k: float(v) for k, v in timing.items()}
-    inner = timing.get("simulate", 0.0) + timing.get("total", 0.0)
+    inner = sum(timing.get(k, 0.0) for k in ("simulate", "total", "default_mode"))
     if timing.get("scene", inner) > inner:
         timing["other"] = timing["scene"] - inner
     timing.setdefault("scene", inner)
@@ -538,6 +582,7 @@ def render_markdown(doc: dict, figures: Sequence[str | PathLike] = ()) -> str:
     det = doc["detection"]
     lines += ["", f"Metamoran status of the {det['n_objects']} depth objects: "
               + ", ".join(f"{k} {v}" for k, v in det["statuses"].items()) + "."]
+    lines += _default_mode_table(doc.get("default_mode"))
     ro = doc["radar_only"]
     if ro["n"]:
         m = ro["confusion"]["matrix"]
@@ -578,6 +623,34 @@ def render_markdown(doc: dict, figures: Sequence[str | PathLike] = ()) -> str:
             name = Path(fig).name
             lines += [f"![{Path(fig).stem}](figures/{name})", ""]
     return "\n".join(lines) + "\n"
+
+
+_DEFAULT_MODE_TITLES = {
+    "targets": "targets (3-58 m scenes)",
+    "bystanders": "other cars, persons, signs",
+    "bystanders_in_view": "- in range, mostly in view",
+    "bystanders_beyond_passband": "- beyond the configuration's range",
+    "bystanders_mostly_hidden": f"- mostly hidden (< {MOSTLY_HIDDEN_FRACTION:.0%} seen)",
+}
+
+
+def _default_mode_table(default: dict | None) -> list[str]:
+    if not default or not default["n_scenes"]:
+        return []
+    lines = ["", "## Every object in view, as `metamoran run` ranges by default", "",
+             f"{default['n_scenes']} simulated depth scenes ranged again with every car, "
+             "person and stop sign an object (the headline numbers range the target only, "
+             "other cars and persons being clutter). Errors of Metamoran's depth; "
+             f"gross = more than {GROSS_ERROR_M:g} m off.", "",
+             "| group | n | ranged | median / mean (m) | gross | monocular median (m) |",
+             "|---|---|---|---|---|---|"]
+    for name, title in _DEFAULT_MODE_TITLES.items():
+        g = default["groups"][name]
+        err, mono = g["depth_error_m"]["metamoran"], g["depth_error_m"]["monocular"]
+        gross = "-" if g["gross_error_fraction"] is None else f"{g['gross_error_fraction']:.0%}"
+        lines.append(f"| {title} | {g['n']} | {err['n']} | {_fmt(err['median'])} / "
+                     f"{_fmt(err['mean'])} | {gross} | {_fmt(mono['median'])} |")
+    return lines
 
 
 def _breakdown_table(breakdowns: dict) -> list[str]:

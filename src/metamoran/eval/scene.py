@@ -5,7 +5,11 @@ JSON-able record whose ``kind`` says which of the paper's experiments it feeds:
 
 ``depth``        per object: depth error of Metamoran, naive fusion and monocular at the
                  same point, and the imaging error of each method's point cloud
-                 (Sec. 9.1, 9.2); long-range static cars are ``depth`` scenes too
+                 (Sec. 9.1, 9.2); long-range static cars are ``depth`` scenes too.
+                 Simulated depth scenes also carry ``default_mode``: the pipeline run
+                 as ``metamoran run`` runs it (every car, person and stop sign ranged),
+                 scored on the targets and on the scene's other cars, persons and signs
+                 (:func:`metamoran.sim.bundle.bystander_truths`)
 ``moving``       Doppler detection of a moving object: detected, range error, SNR (Sec. 9.3)
 ``radar_only``   depth error and car vs person/sign class (Sec. 9.5)
 ``reflectivity`` / ``orientation``  beamformed peak of the object (Sec. 8.1, 8.2)
@@ -131,9 +135,12 @@ def evaluate_scene(spec: dict) -> dict:
     else:
         scenario = spec["scenario"]
         capture = simulated_scene_capture(spec)
+    bystanders = None
+    if "capture" not in spec and SIMULATED_CAMERA_READ.get(scenario) and capture.truth:
+        bystanders = _simulated_bystanders(spec, capture)
     simulate_wall_s = time.perf_counter() - wall_start
     simulate_cpu_s = time.process_time() - cpu_start
-    record = score_capture(capture, scenario=scenario, spec=spec)
+    record = score_capture(capture, scenario=scenario, spec=spec, bystanders=bystanders)
     timing = record.setdefault("timing_s", {})
     timing["simulate"] = round(simulate_wall_s, 4)  # a real bundle: its loading
     timing["scene"] = round(time.perf_counter() - wall_start, 4)
@@ -158,8 +165,29 @@ def simulated_scene_capture(spec: dict) -> Capture:
     return capture
 
 
-def score_capture(capture: Capture, *, scenario: str, spec: dict | None = None) -> dict:
-    """Score one loaded capture as experiment ``scenario`` (see :func:`evaluate_scene`)."""
+def _simulated_bystanders(spec: dict, capture: Capture) -> tuple[ObjectTruth, ...]:
+    """Truth of the segmented cars, persons and signs that are not the scene's target,
+    leaving out masks cut by the image edge (their truth would be the part in view)."""
+    from ..fusion.geometry import mask_cut_by_frame
+    from ..sim.bundle import bystander_truths
+
+    targets = {int(t.id) for t in capture.truth or ()}
+    ids = tuple(int(inst.id) for inst in capture.segmentation.instances
+                if inst.label in OBJECT_LABELS and inst.id not in targets
+                and np.any(inst.mask) and not mask_cut_by_frame(inst.mask))
+    if not ids:
+        return ()
+    return bystander_truths(spec["scenario"], seed=int(spec["seed"]),
+                            index=int(spec.get("index", 0)), ids=ids)
+
+
+def score_capture(capture: Capture, *, scenario: str, spec: dict | None = None,
+                  bystanders: tuple[ObjectTruth, ...] | None = None) -> dict:
+    """Score one loaded capture as experiment ``scenario`` (see :func:`evaluate_scene`).
+
+    ``bystanders``: truth of the capture's other cars, persons and signs (a simulated
+    depth scene); when given, the depth record also holds ``default_mode``.
+    """
     spec = dict(spec or {})
     if scenario in ("reflectivity", "orientation"):
         record = _score_microbenchmark(capture, scenario, spec)
@@ -168,7 +196,7 @@ def score_capture(capture: Capture, *, scenario: str, spec: dict | None = None) 
     elif scenario == "radar-only":
         record = _score_radar_only(capture)
     else:
-        record = _score_depth(capture)
+        record = _score_depth(capture, bystanders=bystanders)
     record.update(scenario=scenario, spec=spec)
     return record
 
@@ -193,22 +221,45 @@ def _pipeline_options(truth: tuple[ObjectTruth, ...] | None):
     return PipelineOptions(object_ids=ids, use_weak_bounds=use_bounds), notes
 
 
-def _score_depth(capture: Capture) -> dict:
+def _score_depth(capture: Capture, *, bystanders: tuple[ObjectTruth, ...] | None = None
+                 ) -> dict:
+    from dataclasses import replace
+
     from ..fusion.pipeline import run_pipeline
 
     options, notes = _pipeline_options(capture.truth)
     result = run_pipeline(capture, options=options)
     ground_z_m = _ground_height_m(capture.lidar_m)
-    by_id = {obj.id: obj for obj in result.objects}
-    objects = []
     truths = list(capture.truth or [])
     if not truths:  # a real bundle without truth.json: truth from the lidar
         truths = [_lidar_truth(capture, obj, ground_z_m) for obj in result.objects]
         truths = [t for t in truths if t is not None]
+    record = {"kind": "depth", "mode": result.mode,
+              "objects": _score_objects(capture, truths, result, ground_z_m),
+              "notes": notes, "timing_s": _rounded(result.timing_s)}
+    if bystanders is not None:
+        # as `metamoran run` ranges by default: every car, person and stop sign
+        default = run_pipeline(capture, options=replace(options, object_ids=None,
+                                                        detect_moving=False))
+        record["default_mode"] = {
+            "objects": _score_objects(capture, truths, default, ground_z_m),
+            "bystanders": _score_objects(capture, bystanders, default, ground_z_m),
+        }
+        record["timing_s"]["default_mode"] = round(default.timing_s["total"], 4)
+    return record
+
+
+def _score_objects(capture: Capture, truths, result, ground_z_m: float) -> list[dict]:
+    by_id = {obj.id: obj for obj in result.objects}
+    passband_m = capture.config.if_passband_range_m
+    scored = []
     for truth in truths:
-        objects.append(_score_object(capture, truth, by_id.get(truth.id), ground_z_m))
-    return {"kind": "depth", "mode": result.mode, "objects": objects, "notes": notes,
-            "timing_s": _rounded(result.timing_s)}
+        entry = _score_object(capture, truth, by_id.get(truth.id), ground_z_m)
+        visible = truth.extra.get("visible_fraction")
+        entry.update(beyond_passband=bool(truth.depth_m > passband_m),
+                     visible_fraction=None if visible is None else float(visible))
+        scored.append(entry)
+    return scored
 
 
 def _score_object(capture: Capture, truth: ObjectTruth, obj, ground_z_m: float) -> dict:

@@ -29,6 +29,7 @@ __all__ = [
     "azimuth_elevation",
     "AngularSpan",
     "angular_span",
+    "mask_cut_by_frame",
     "elevation_zero_rows",
 ]
 
@@ -121,6 +122,12 @@ class AngularSpan:
 
     def to_deg(self) -> list[float]:
         return [float(np.degrees(self.azimuth_min_rad)), float(np.degrees(self.azimuth_max_rad))]
+
+
+def mask_cut_by_frame(mask: np.ndarray) -> bool:
+    """Whether an instance mask reaches the left or right image edge: the object may
+    continue outside the image, so the mask's azimuth span is a lower bound of its own."""
+    return bool(mask[:, 0].any() or mask[:, -1].any())
 
 
 def angular_span(

@@ -33,7 +33,7 @@ from .baselines import monocular_depth, naive_fusion_depth
 from .clutter import CleanResult, cancel_clutter, cancel_peaks
 from .consistency import BAND_BELOW_BOUND_DB, class_consistent_power
 from .contour import CLASS_EXTENT_M, Contour, extract_contour
-from .geometry import AngularSpan, angular_span
+from .geometry import AngularSpan, angular_span, mask_cut_by_frame
 from .heatmap import Heatmap, range_azimuth_heatmap
 from .imaging import depth_image, reject_outliers, shifted_mono_points, sparse_radar_points
 from .matched_filter import MatchedFilterResult, depth_grid, matched_filter
@@ -94,6 +94,10 @@ class PipelineOptions:
         object whose mask is not cut by an occluder) more than 20 dB below it
         (:mod:`metamoran.fusion.consistency`, Sec. 4.3) before the peak choice; needs
         the weak bounds.
+    detect_moving : bool
+        Also detect moving reflectors by Doppler (Sec. 4.3, ``result.moving``), which
+        gives an object the static search did not find its Doppler depth. False leaves
+        ``moving`` empty and saves its time when only the static depth is wanted.
     """
 
     object_ids: tuple[int, ...] | None = None
@@ -110,6 +114,7 @@ class PipelineOptions:
     radar_only: bool = False
     class_consistency: bool = True
     size_prior: bool = True
+    detect_moving: bool = True
 
 
 @dataclass
@@ -190,8 +195,10 @@ def run_pipeline(
         with timer.stage("objects"):
             objects.append(_range_object(capture, target, spans, clean.residual, channels,
                                          raw_plain, bounds, options))
-    with timer.stage("moving"):
-        moving = _moving(capture, cube, objects)
+    moving = []
+    if options.detect_moving:
+        with timer.stage("moving"):
+            moving = _moving(capture, cube, objects)
     timer.timing["total"] = time.perf_counter() - start
     return PipelineResult(
         "fusion", objects, moving, timer.timing,
@@ -517,7 +524,7 @@ def _span_bounds(capture: Capture, target: _Target, occlusion) -> tuple[float, f
     """:func:`span_depth_bounds_m` of the target (its floor only for a whole mask: not cut
     by an occluder in front, nor by the image's left or right edge)."""
     inst = target.instance
-    whole = not occlusion.truncated and not _touches_image_border(inst.mask)
+    whole = not occlusion.truncated and not mask_cut_by_frame(inst.mask)
     return span_depth_bounds_m(inst.label, target.span.width_rad,
                                pixel_rad=1.0 / float(capture.camera.K[0][0]), whole=whole)
 
@@ -611,11 +618,6 @@ _BEHIND_GAP_FRACTION = 0.05
 """A known reflector behind the target is ranged beyond (1 + this) x the target's
 monocular median depth: the 5 % "clearly behind" gap of :func:`_known_reflectors_in_span`
 (``max(0.5 m, 5 %)``), so the cancellation window never opens on the target itself."""
-
-
-def _touches_image_border(mask: np.ndarray) -> bool:
-    """Whether an instance mask reaches the left or right image edge (cut by the frame)."""
-    return bool(mask[:, 0].any() or mask[:, -1].any())
 
 
 def _search_grid(config, contour: Contour, options: PipelineOptions, *,

@@ -27,7 +27,7 @@ import numpy as np
 
 from ..radar.array import AntennaArray, mmwcas_array
 from ..radar.config import RadarConfig
-from ..types import CameraModel, Capture, Extrinsics, ObjectTruth, Segmentation
+from ..types import OBJECT_LABELS, CameraModel, Capture, Extrinsics, ObjectTruth, Segmentation
 from .radar_signal import simulate_scene
 from .scenarios import make_scene, scene_camera, scene_config
 from .scene import Scene, SceneObject
@@ -39,6 +39,7 @@ __all__ = [
     "SimulatedProducts",
     "SimulatedFrames",
     "object_truth",
+    "bystander_truths",
     "N_FRAMES",
     "PROCESSED_FRAME",
     "BAD_FIRST_FRAME_LOOPS",
@@ -135,6 +136,44 @@ def object_truth(
                "visible_fraction": float(visible.sum()) / n_self,
                "rcs_dbsm": float(rcs), "time_s": float(time_s)},
     )
+
+
+def bystander_truths(
+    scenario: str, *, seed: int, index: int = 0, ids: tuple[int, ...] | None = None,
+) -> tuple[ObjectTruth, ...]:
+    """Ground truth of the scene's *other* cars, persons and stop signs.
+
+    ``truth.json`` (CAPTURE_FORMAT.md) holds the scene's objects of interest only: the
+    paper scores one target per capture. The parked cars and bystanders of the sites are
+    segmented with the same labels, and ``metamoran run`` ranges them too; this gives
+    their truth for the evaluation, from the same scene and at the same instant as
+    :func:`simulate_products`' truth (the middle of frame :data:`PROCESSED_FRAME`).
+
+    Parameters
+    ----------
+    scenario, seed, index
+        The scene, as for :func:`simulate_products`.
+    ids : tuple of int, optional
+        Only these instance ids (default: every such object).
+
+    Returns
+    -------
+    tuple of ObjectTruth
+        :func:`object_truth` of each object with a label in
+        :data:`metamoran.types.OBJECT_LABELS` that is not of interest.
+    """
+    scene = make_scene(scenario, seed=seed, index=index)
+    time_s = _processed_frame_mid_s(scene_config(scene))
+    return tuple(
+        object_truth(scene, o, time_s=time_s) for o in scene.objects
+        if o.label in OBJECT_LABELS and not o.of_interest
+        and (ids is None or o.instance_id in ids))
+
+
+def _processed_frame_mid_s(config: RadarConfig) -> float:
+    """Middle of the processed frame, seconds after frame 0 starts: the instant the
+    truth is given at (moving objects have moved since t = 0)."""
+    return PROCESSED_FRAME * config.frame_period_s + 0.5 * config.n_loops * config.loop_period_s
 
 
 @dataclass(frozen=True)
@@ -282,9 +321,7 @@ def simulate_products(
         lidar_m = simulate_lidar(scene, rng=np.random.default_rng(_stream_seed(seed, index, 3)),
                                  azimuth_fov_deg=120.0)
         lidar_m = np.asarray(lidar_m, dtype=np.float32)
-    # truth at the middle of the processed frame 1 (moving objects have moved since t = 0)
-    frame_mid_s = (PROCESSED_FRAME * config.frame_period_s
-                   + 0.5 * config.n_loops * config.loop_period_s)
+    frame_mid_s = _processed_frame_mid_s(config)
     truth = tuple(object_truth(scene, o, time_s=frame_mid_s) for o in scene.objects
                   if o.of_interest)
     return SimulatedProducts(
