@@ -135,7 +135,7 @@ def _bystander(label, error, *, beyond=False, visible=1.0, status="ok"):
     return dict(obj, beyond_passband=beyond, visible_fraction=visible)
 
 
-def test_default_mode_groups_bystanders_by_why_they_may_be_out_of_reach():
+def test_bystanders_grouped_by_why_they_may_be_out_of_reach():
     target = dict(_depth_obj("car", True, 10.0, {"metamoran": 0.2, "naive_fusion": 1.0,
                                                  "monocular": 3.0}, {}),
                   beyond_passband=False, visible_fraction=1.0)
@@ -145,19 +145,16 @@ def test_default_mode_groups_bystanders_by_why_they_may_be_out_of_reach():
               _bystander("stop sign", None, visible=0.2, status="not_found")]
     static_target = dict(target, truth_depth_m=80.0)
     records = [
-        dict(_depth("depth-los", target),
-             default_mode={"objects": [target], "bystanders": others[:3]}),
-        dict(_depth("depth-plos", target),
-             default_mode={"objects": [target], "bystanders": others[3:]}),
-        dict(_depth("long-range-static", static_target),
-             default_mode={"objects": [static_target], "bystanders": []}),
-        _depth("depth-los", target),  # a real capture: no default-mode run
+        dict(_depth("depth-los", target), bystanders=others[:3]),
+        dict(_depth("depth-plos", target), bystanders=others[3:]),
+        dict(_depth("long-range-static", static_target), bystanders=[]),
+        _depth("depth-los", target),  # not a bystander scene
     ]
     outcomes = [SceneOutcome({"i": i}, True, r, None, False) for i, r in enumerate(records)]
     doc = summarize(outcomes)
-    default = doc["default_mode"]
-    assert default["n_scenes"] == 3
-    groups = default["groups"]
+    summary = doc["bystanders"]
+    assert summary["n_scenes"] == 3
+    groups = summary["groups"]
     assert groups["targets"]["n"] == 2  # the long-range static target is not a 3-58 m one
     assert groups["bystanders"]["n"] == 5
     assert groups["bystanders"]["depth_error_m"]["metamoran"]["n"] == 4
@@ -166,7 +163,7 @@ def test_default_mode_groups_bystanders_by_why_they_may_be_out_of_reach():
     assert groups["bystanders_in_view"]["gross_error_fraction"] == pytest.approx(0.5)
     assert groups["bystanders_beyond_passband"]["n"] == 1
     assert groups["bystanders_mostly_hidden"]["statuses"] == {"ok": 1, "not_found": 1}
-    assert default["bystanders_by_label"]["car"]["n"] == 3
+    assert summary["bystanders_by_label"]["car"]["n"] == 3
     text = render_markdown(doc)
     assert "## Every object in view, as `metamoran run` ranges by default" in text
     assert "| other cars, persons, signs | 5 | 4 | 4.50 / 5.28 | 75% | 4.00 |" in text

@@ -181,21 +181,36 @@ def test_bystander_truths_are_the_other_objects_at_the_truth_instant():
         == set(some)
 
 
-def test_evaluated_depth_scene_scores_its_bystanders_in_the_default_mode():
-    from metamoran.eval.scene import evaluate_scene
-    from metamoran.fusion.geometry import mask_cut_by_frame
+def test_ranging_every_object_gives_the_target_the_result_it_gets_alone():
+    from metamoran.eval.scene import score_capture
+    from metamoran.sim.bundle import bystander_truths
 
-    record = evaluate_scene({"scenario": "depth-los", "seed": 3, "index": 0})
-    default = record["default_mode"]
-    capture = simulated_capture("depth-los", seed=3, index=0, image=False, lidar=False)
-    whole = {inst.id for inst in capture.segmentation.instances
-             if inst.label in ("car", "person", "stop sign") and inst.id != 1
-             and inst.mask.any() and not mask_cut_by_frame(inst.mask)}
-    assert {b["id"] for b in default["bystanders"]} == whole
-    assert [o["id"] for o in default["objects"]] == [o["id"] for o in record["objects"]]
-    for entry in default["bystanders"]:
-        assert entry["status"] in ("ok", "not_found", "occluded", "out_of_fov")
-        assert 0.0 <= entry["visible_fraction"] <= 1.0
+    # a static car at 92.6 m beside parked cars: when every car's span was protected
+    # from the clutter cancellation at once, it was ranged 35 m short in this scene
+    spec = {"scenario": "long-range-static", "seed": 0, "index": 14}
+    capture = simulated_capture(**spec, image=False)
+    others = bystander_truths(**spec)
+    alone = score_capture(capture, scenario=spec["scenario"], spec=spec)
+    every = score_capture(capture, scenario=spec["scenario"], spec=spec, bystanders=others)
+    assert every["objects"] == alone["objects"]
+    assert abs(alone["objects"][0]["depth_error_m"]["metamoran"]) < 0.5
+    assert "bystanders" not in alone
+    assert [b["id"] for b in every["bystanders"]] == [t.id for t in others]
+    for entry in every["bystanders"]:
         assert entry["beyond_passband"] == (entry["truth_depth_m"]
                                             > capture.config.if_passband_range_m)
-    assert record["timing_s"]["default_mode"] > 0
+
+
+def test_every_fourth_depth_scene_scores_its_uncut_bystanders():
+    from metamoran.eval.scene import BYSTANDER_SCENE_EVERY, evaluate_scene
+    from metamoran.fusion.geometry import mask_cut_by_frame
+
+    assert BYSTANDER_SCENE_EVERY == 4
+    record = evaluate_scene({"scenario": "depth-los", "seed": 3, "index": 0})
+    capture = simulated_capture("depth-los", seed=3, index=0, image=False, lidar=False)
+    target = capture.truth[0].id
+    uncut = {inst.id for inst in capture.segmentation.instances
+             if inst.label in ("car", "person", "stop sign") and inst.id != target
+             and inst.mask.any() and not mask_cut_by_frame(inst.mask)}
+    assert uncut and {b["id"] for b in record["bystanders"]} == uncut
+    assert all(0.0 <= b["visible_fraction"] <= 1.0 for b in record["bystanders"])

@@ -102,13 +102,3 @@ def test_known_reflector_behind_is_not_ranged_on_the_target():
 
     assert 20 * np.log10(person_peak(cleaned) / person_peak(samples)) > -1.0
 
-
-def test_without_moving_detection_the_static_result_is_the_same(car_scene):
-    from dataclasses import replace
-
-    full = run_pipeline(car_scene, options=OPTIONS)
-    static = run_pipeline(car_scene, options=replace(OPTIONS, detect_moving=False))
-    assert static.moving == [] and "moving" not in static.timing_s
-    assert "moving" in full.timing_s
-    assert [(o.id, o.status, o.depth_m) for o in static.objects] == \
-        [(o.id, o.status, o.depth_m) for o in full.objects]

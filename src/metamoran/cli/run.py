@@ -13,7 +13,8 @@ import click
               help="Output directory (result.json and figures), written atomically.")
 @click.option("--objects", "object_ids", default=None,
               help="Comma-separated instance ids to range (default: every car, person "
-                   "and stop sign; other cars/persons are then clutter).")
+                   "and stop sign; each is ranged as if alone, the others being clutter "
+                   "to it).")
 @click.option("--coherent/--non-coherent", default=False, show_default=True,
               help="Matched-filter combination across contour points.")
 @click.option("--no-clutter", is_flag=True, help="Skip clutter cancellation (Sec. 4.2).")

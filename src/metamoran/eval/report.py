@@ -107,7 +107,7 @@ def summarize(outcomes: Sequence, *, suite: str = "paper", limit: int | None = N
                        for key in ("depth_error_m", "imaging_error_m")},
         "samples": [_sample(o) for o in depth_objects + static_objects],
         "long_range_static": _long_range_static(static_objects),
-        "default_mode": _default_mode(by_kind["depth"]),
+        "bystanders": _bystanders(by_kind["depth"]),
         "moving": _moving(by_kind["moving"]),
         "radar_only": _radar_only(by_kind["radar_only"]),
         "reflectivity": _reflectivity(by_kind["reflectivity"]),
@@ -134,15 +134,16 @@ def _objects(records: list[dict], *, exclude_scenario: str | None = None,
     return out
 
 
-def _default_mode(records: list[dict]) -> dict:
-    """The simulated depth scenes ranged as ``metamoran run`` ranges by default (every
-    car, person and stop sign): the targets of the 3-58 m scenes, and every scene's
-    other cars, persons and signs in view ("bystanders"), by why one may be beyond the
-    radar's reach: farther than the configuration's IF pass band, or mostly hidden."""
-    runs = [r for r in records if r.get("default_mode") is not None]
+def _bystanders(records: list[dict]) -> dict:
+    """The simulated depth scenes ranged with every car, person and stop sign an object
+    (:data:`metamoran.eval.scene.BYSTANDER_SCENE_EVERY`): their other cars, persons and
+    signs in view ("bystanders"), by why one may be beyond the radar's reach (farther
+    than the configuration's IF pass band, or mostly hidden), beside the same scenes'
+    targets (3-58 m scenes)."""
+    runs = [r for r in records if r.get("bystanders") is not None]
     targets = [o for r in runs if r.get("scenario") != "long-range-static"
-               for o in r["default_mode"]["objects"]]
-    others = [o for r in runs for o in r["default_mode"]["bystanders"]]
+               for o in r["objects"]]
+    others = [o for r in runs for o in r["bystanders"]]
     beyond = [o for o in others if o["beyond_passband"]]
     hidden = [o for o in others if not o["beyond_passband"]
               and (o.get("visible_fraction") or 0.0) < MOSTLY_HIDDEN_FRACTION]
@@ -367,9 +368,8 @@ def project_full_suite(records: list[dict], *, suite: str = "paper",
     Notes
     -----
     Pipeline stages are nested in ``total``; ``stage_s`` splits ``total`` into them
-    and adds ``simulate`` and ``default_mode`` (the second pipeline run of a simulated
-    depth scene, :mod:`metamoran.eval.scene`). Wall seconds on a shared machine include
-    waiting for the CPU; the CPU projection does not.
+    and adds ``simulate``. Wall seconds on a shared machine include waiting for the CPU;
+    the CPU projection does not.
     """
     from .suite import SUITES
 
@@ -409,9 +409,9 @@ def project_full_suite(records: list[dict], *, suite: str = "paper",
 
 def _stage_timing(timing: dict) -> dict:
     """A scene's wall seconds with ``scene`` (whole evaluation) and ``other`` (beyond
-    ``simulate`` + pipeline ``total`` + the ``default_mode`` rerun) filled in."""
+    ``simulate`` + pipeline ``total``) filled in."""
     timing = {k: float(v) for k, v in timing.items()}
-    inner = sum(timing.get(k, 0.0) for k in ("simulate", "total", "default_mode"))
+    inner = timing.get("simulate", 0.0) + timing.get("total", 0.0)
     if timing.get("scene", inner) > inner:
         timing["other"] = timing["scene"] - inner
     timing.setdefault("scene", inner)
@@ -582,7 +582,7 @@ def render_markdown(doc: dict, figures: Sequence[str | PathLike] = ()) -> str:
     det = doc["detection"]
     lines += ["", f"Metamoran status of the {det['n_objects']} depth objects: "
               + ", ".join(f"{k} {v}" for k, v in det["statuses"].items()) + "."]
-    lines += _default_mode_table(doc.get("default_mode"))
+    lines += _bystander_table(doc.get("bystanders"))
     ro = doc["radar_only"]
     if ro["n"]:
         m = ro["confusion"]["matrix"]
@@ -625,8 +625,8 @@ def render_markdown(doc: dict, figures: Sequence[str | PathLike] = ()) -> str:
     return "\n".join(lines) + "\n"
 
 
-_DEFAULT_MODE_TITLES = {
-    "targets": "targets (3-58 m scenes)",
+_BYSTANDER_TITLES = {
+    "targets": "targets of these scenes (3-58 m)",
     "bystanders": "other cars, persons, signs",
     "bystanders_in_view": "- in range, mostly in view",
     "bystanders_beyond_passband": "- beyond the configuration's range",
@@ -634,18 +634,18 @@ _DEFAULT_MODE_TITLES = {
 }
 
 
-def _default_mode_table(default: dict | None) -> list[str]:
-    if not default or not default["n_scenes"]:
+def _bystander_table(summary: dict | None) -> list[str]:
+    if not summary or not summary["n_scenes"]:
         return []
     lines = ["", "## Every object in view, as `metamoran run` ranges by default", "",
-             f"{default['n_scenes']} simulated depth scenes ranged again with every car, "
-             "person and stop sign an object (the headline numbers range the target only, "
-             "other cars and persons being clutter). Errors of Metamoran's depth; "
-             f"gross = more than {GROSS_ERROR_M:g} m off.", "",
+             f"{summary['n_scenes']} simulated depth scenes ranged with every car, person "
+             "and stop sign an object, scored on the others too (the paper scores one "
+             f"target per capture). Metamoran's depth; gross = more than {GROSS_ERROR_M:g} "
+             "m off.", "",
              "| group | n | ranged | median / mean (m) | gross | monocular median (m) |",
              "|---|---|---|---|---|---|"]
-    for name, title in _DEFAULT_MODE_TITLES.items():
-        g = default["groups"][name]
+    for name, title in _BYSTANDER_TITLES.items():
+        g = summary["groups"][name]
         err, mono = g["depth_error_m"]["metamoran"], g["depth_error_m"]["monocular"]
         gross = "-" if g["gross_error_fraction"] is None else f"{g['gross_error_fraction']:.0%}"
         lines.append(f"| {title} | {g['n']} | {err['n']} | {_fmt(err['median'])} / "

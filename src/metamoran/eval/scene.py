@@ -6,9 +6,10 @@ JSON-able record whose ``kind`` says which of the paper's experiments it feeds:
 ``depth``        per object: depth error of Metamoran, naive fusion and monocular at the
                  same point, and the imaging error of each method's point cloud
                  (Sec. 9.1, 9.2); long-range static cars are ``depth`` scenes too.
-                 Simulated depth scenes also carry ``default_mode``: the pipeline run
-                 as ``metamoran run`` runs it (every car, person and stop sign ranged),
-                 scored on the targets and on the scene's other cars, persons and signs
+                 Every :data:`BYSTANDER_SCENE_EVERY`-th simulated depth scene is ranged
+                 as ``metamoran run`` ranges by default (every car, person and stop
+                 sign) and also carries ``bystanders``: the same scores for the scene's
+                 other cars, persons and signs
                  (:func:`metamoran.sim.bundle.bystander_truths`)
 ``moving``       Doppler detection of a moving object: detected, range error, SNR (Sec. 9.3)
 ``radar_only``   depth error and car vs person/sign class (Sec. 9.5)
@@ -42,6 +43,7 @@ __all__ = [
     "CLASS_DEPTH_EXTENT_M",
     "MOVING_TOLERANCE_CELLS",
     "SPAN_GUARD_DEG",
+    "BYSTANDER_SCENE_EVERY",
 ]
 
 LIDAR_WINDOW_BEFORE_M = 0.25
@@ -68,6 +70,14 @@ true nearest point (paper Sec. 9.3: errors up to 1.5 m at 60 cm resolution)."""
 MOVING_DEPTH_EXTENT_M = {"car": 2.5, "person": 0.5, "stop sign": 0.3}
 """Half-length of a moving object along its track, metres: its strongest moving
 scatterer may lie this far behind the nearest point."""
+
+
+BYSTANDER_SCENE_EVERY = 4
+"""Simulated depth scenes whose index is a multiple of this are ranged with every car,
+person and stop sign an object and score the others too. The targets' results are the
+same either way (the pipeline ranges each object as if it were alone); ranging all of a
+scene's objects costs ~3x the target alone, and a quarter of the scenes (~80 other
+objects in the paper suite) keeps the suite within its 10 minutes."""
 
 
 SIMULATED_CAMERA_READ = {
@@ -136,7 +146,8 @@ def evaluate_scene(spec: dict) -> dict:
         scenario = spec["scenario"]
         capture = simulated_scene_capture(spec)
     bystanders = None
-    if "capture" not in spec and SIMULATED_CAMERA_READ.get(scenario) and capture.truth:
+    if ("capture" not in spec and SIMULATED_CAMERA_READ.get(scenario) and capture.truth
+            and int(spec.get("index", 0)) % BYSTANDER_SCENE_EVERY == 0):
         bystanders = _simulated_bystanders(spec, capture)
     simulate_wall_s = time.perf_counter() - wall_start
     simulate_cpu_s = time.process_time() - cpu_start
@@ -186,7 +197,8 @@ def score_capture(capture: Capture, *, scenario: str, spec: dict | None = None,
     """Score one loaded capture as experiment ``scenario`` (see :func:`evaluate_scene`).
 
     ``bystanders``: truth of the capture's other cars, persons and signs (a simulated
-    depth scene); when given, the depth record also holds ``default_mode``.
+    depth scene); when given, every car, person and sign is ranged and the depth
+    record also scores them (``bystanders``).
     """
     spec = dict(spec or {})
     if scenario in ("reflectivity", "orientation"):
@@ -205,8 +217,9 @@ def score_capture(capture: Capture, *, scenario: str, spec: dict | None = None,
 
 
 def _pipeline_options(truth: tuple[ObjectTruth, ...] | None):
-    """Range only the ground-truth objects (others of their class are clutter); use the
-    shipped weak-reflection bounds, or none when that table is not installed."""
+    """Range only the ground-truth objects (the others of their class are not ranged;
+    each object's result is the same either way); use the shipped weak-reflection
+    bounds, or none when that table is not installed."""
     from ..fusion.pipeline import PipelineOptions
     from ..fusion.weak import load_bounds
 
@@ -228,6 +241,8 @@ def _score_depth(capture: Capture, *, bystanders: tuple[ObjectTruth, ...] | None
     from ..fusion.pipeline import run_pipeline
 
     options, notes = _pipeline_options(capture.truth)
+    if bystanders is not None:  # as `metamoran run` ranges by default
+        options = replace(options, object_ids=None)
     result = run_pipeline(capture, options=options)
     ground_z_m = _ground_height_m(capture.lidar_m)
     truths = list(capture.truth or [])
@@ -238,14 +253,7 @@ def _score_depth(capture: Capture, *, bystanders: tuple[ObjectTruth, ...] | None
               "objects": _score_objects(capture, truths, result, ground_z_m),
               "notes": notes, "timing_s": _rounded(result.timing_s)}
     if bystanders is not None:
-        # as `metamoran run` ranges by default: every car, person and stop sign
-        default = run_pipeline(capture, options=replace(options, object_ids=None,
-                                                        detect_moving=False))
-        record["default_mode"] = {
-            "objects": _score_objects(capture, truths, default, ground_z_m),
-            "bystanders": _score_objects(capture, bystanders, default, ground_z_m),
-        }
-        record["timing_s"]["default_mode"] = round(default.timing_s["total"], 4)
+        record["bystanders"] = _score_objects(capture, bystanders, result, ground_z_m)
     return record
 
 
@@ -275,6 +283,7 @@ def _score_object(capture: Capture, truth: ObjectTruth, obj, ground_z_m: float) 
     entry["n_lidar_points"] = int(len(lidar))
     if obj is None:
         return entry
+    entry["confidence"] = _finite(obj.confidence)
     depths = {
         "metamoran": obj.depth_m if obj.status == "ok" else None,
         "naive_fusion": obj.naive_fusion_depth_m,

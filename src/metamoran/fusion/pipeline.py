@@ -1,9 +1,14 @@
 """``run_pipeline``: one capture in, per-object depth and depth image out.
 
 Stages (timed in ``timing_s``): radar samples -> object spans and contours -> raw
-heatmaps (naive baseline) -> clutter cancellation outside the angles of interest ->
-per object: weak-reflection and known-occluder cancellation inside its span, matched
-filter P(d), d* with the occlusion rule, depth image -> moving objects (hook) -> result.
+heatmaps (naive baseline) -> per object: clutter cancellation outside its angles,
+weak-reflection and known-occluder cancellation inside its span, matched filter P(d),
+d* with the occlusion rule, depth image -> moving objects (hook) -> result.
+
+Each object is ranged as if it were the capture's only object of interest (the paper's
+captures hold one target): the clutter cancellation protects its own span only, so
+the other cars, persons and signs are strong clutter to it, and its result is the
+one ``object_ids=(its id,)`` gives.
 
 Two hooks are single calls, for modules written separately:
 ``metamoran.fusion.moving.moving_objects(capture, cube=cube, objects=objects)
@@ -53,8 +58,9 @@ class PipelineOptions:
     Parameters
     ----------
     object_ids : tuple of int, optional
-        Instances to range; default every car / person / stop sign. Other car and person
-        instances are then out-of-interest clutter.
+        Instances to range; default every car / person / stop sign. Each is ranged as
+        if it were the only one (the others are clutter to it), so an object's result
+        does not depend on which others are ranged.
     coherent : bool
         Coherent matched filter (trusts monocular relative phases) or non-coherent.
     cancel_clutter : bool
@@ -94,10 +100,6 @@ class PipelineOptions:
         object whose mask is not cut by an occluder) more than 20 dB below it
         (:mod:`metamoran.fusion.consistency`, Sec. 4.3) before the peak choice; needs
         the weak bounds.
-    detect_moving : bool
-        Also detect moving reflectors by Doppler (Sec. 4.3, ``result.moving``), which
-        gives an object the static search did not find its Doppler depth. False leaves
-        ``moving`` empty and saves its time when only the static depth is wanted.
     """
 
     object_ids: tuple[int, ...] | None = None
@@ -114,7 +116,6 @@ class PipelineOptions:
     radar_only: bool = False
     class_consistency: bool = True
     size_prior: bool = True
-    detect_moving: bool = True
 
 
 @dataclass
@@ -182,30 +183,71 @@ def run_pipeline(
                                        element_spacing_m=spacing)
     protected = [t.span for t in targets if t.in_fov]
     with timer.stage("clutter"):
-        if options.cancel_clutter and protected:
-            clean = cancel_clutter(samples, capture.config, channels,
-                                   element_spacing_m=spacing, protected_spans=protected)
-        else:
-            clean = CleanResult(samples.copy(), stop_reason="disabled")
-        after = range_azimuth_heatmap(clean.residual, capture.config, channels,
-                                      element_spacing_m=spacing)
+        cleans = _cancel_clutter_per_target(samples, capture, channels, targets, options)
+        after = _after_heatmap(samples, cleans, targets, capture, channels)
     bounds = _bounds(options)
     objects = []
-    for target in targets:
+    for target, clean in zip(targets, cleans, strict=True):
         with timer.stage("objects"):
             objects.append(_range_object(capture, target, spans, clean.residual, channels,
                                          raw_plain, bounds, options))
-    moving = []
-    if options.detect_moving:
-        with timer.stage("moving"):
-            moving = _moving(capture, cube, objects)
+    with timer.stage("moving"):
+        moving = _moving(capture, cube, objects)
     timer.timing["total"] = time.perf_counter() - start
     return PipelineResult(
         "fusion", objects, moving, timer.timing,
         diagnostics={"heatmap_before": before, "heatmap_after": after,
-                     "clean_components": len(clean.components),
-                     "clean_stop": clean.stop_reason, "spans": protected},
+                     "clean_components": [len(c.components) for c in cleans],
+                     "clean_stop": [c.stop_reason for c in cleans], "spans": protected},
     )
+
+
+def _cancel_clutter_per_target(samples: np.ndarray, capture: Capture, channels,
+                               targets: list[_Target], options: PipelineOptions
+                               ) -> list[CleanResult]:
+    """Sec. 4.2 for each target: cancel the strong reflectors outside its span alone.
+
+    Protecting every object's span at once would leave the other objects' returns in
+    the residual (and, being the strongest in the protected spans, stop the
+    cancellation early): their sidelobes then reach a weak object's span. Targets with
+    the same span share one cancellation; a target out of the field of view gets the
+    samples unchanged (it is not ranged).
+    """
+    by_span: dict[tuple[float, float], CleanResult] = {}
+    cleans = []
+    for target in targets:
+        if not (options.cancel_clutter and target.in_fov):
+            cleans.append(CleanResult(samples, stop_reason="disabled" if target.in_fov
+                                      else "out of the field of view"))
+            continue
+        key = (target.span.azimuth_min_rad, target.span.azimuth_max_rad)
+        if key not in by_span:
+            by_span[key] = cancel_clutter(
+                samples, capture.config, channels,
+                element_spacing_m=capture.array.element_spacing_m,
+                protected_spans=[target.span])
+        cleans.append(by_span[key])
+    return cleans
+
+
+def _after_heatmap(samples: np.ndarray, cleans: list[CleanResult], targets: list[_Target],
+                   capture: Capture, channels) -> Heatmap:
+    """The heatmap after cancellation, for the figures: in each target's span the
+    residual that target was ranged on, elsewhere the first target's (the samples
+    themselves without a target)."""
+    spacing = capture.array.element_spacing_m
+    first = range_azimuth_heatmap(cleans[0].residual if cleans else samples,
+                                  capture.config, channels, element_spacing_m=spacing)
+    values = None
+    for target, clean in zip(targets, cleans, strict=True):
+        if not target.in_fov or clean is cleans[0]:
+            continue
+        own = range_azimuth_heatmap(clean.residual, capture.config, channels,
+                                    element_spacing_m=spacing)
+        values = first.values.copy() if values is None else values
+        columns = target.span.contains(first.azimuth_rad)
+        values[:, columns] = own.values[:, columns]
+    return first if values is None else replace(first, values=values)
 
 
 def _calibrated_cube(capture: Capture) -> np.ndarray:
