@@ -102,3 +102,16 @@ def test_known_reflector_behind_is_not_ranged_on_the_target():
 
     assert 20 * np.log10(person_peak(cleaned) / person_peak(samples)) > -1.0
 
+
+
+def test_a_note_says_when_monocular_depth_is_beyond_the_configuration(car_scene):
+    def beyond_notes(capture):
+        (obj,) = [o for o in run_pipeline(capture, options=OPTIONS).objects if o.id == 1]
+        return [n for n in obj.notes if "beyond the" in n and "IF pass band" in n]
+
+    assert beyond_notes(car_scene) == []  # monocular 30 m, pass band 53.5 m
+    car = car_box(1, 24.0, -6.0)
+    far = make_scene(SceneSpec("car", (car,) + clutter_boxes(5, avoid=(car,)),
+                               mono_scale=2.4, seed=11), config=CONFIG)
+    (note,) = beyond_notes(far)
+    assert f"{CONFIG.if_passband_range_m:.1f} m" in note

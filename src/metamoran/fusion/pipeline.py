@@ -390,6 +390,11 @@ def _range_object(
     config, spacing = capture.config, capture.array.element_spacing_m
     contour = target.contour
     result.monocular_depth_m = monocular_depth(contour)
+    if contour.reference_range_m > config.if_passband_range_m:
+        result.notes.append(
+            f"monocular depth {contour.reference_range_m:.1f} m is beyond the "
+            f"{config.if_passband_range_m:.1f} m this configuration ranges (IF pass band): "
+            "the object may be out of the radar's reach, its depth a nearer reflector's")
     result.naive_fusion_depth_m = naive_fusion_depth(raw_plain, target.span,
                                                      min_range_m=options.min_depth_m)
     occlusion = assess_occlusion(inst, capture.segmentation.instances, capture.mono_depth_m)
