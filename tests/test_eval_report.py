@@ -168,3 +168,21 @@ def test_bystanders_grouped_by_why_they_may_be_out_of_reach():
     assert "## Every object in view, as `metamoran run` ranges by default" in text
     assert "| other cars, persons, signs | 5 | 4 | 4.50 / 5.28 | 75% | 4.00 |" in text
     json.dumps(doc, allow_nan=False)
+
+
+def test_confidence_summary_tells_gross_errors_and_bins_them():
+    def scored(error, confidence):
+        return dict(_depth_obj("car", True, 20.0, {"metamoran": error, "naive_fusion": 1.0,
+                                                   "monocular": 1.0}, {}),
+                    confidence=confidence, beyond_passband=False, visible_fraction=1.0)
+    record = dict(_depth("depth-los", scored(0.1, 0.95)),
+                  bystanders=[scored(-9.0, 0.2), scored(0.3, 0.8), scored(5.0, 0.6),
+                              scored(None, 0.1)])
+    doc = summarize([SceneOutcome({}, True, record, None, False)])
+    conf = doc["confidence"]
+    assert (conf["n"], conf["n_gross"]) == (4, 2)  # the unranged one is left out
+    assert conf["auc_gross"] == pytest.approx(1.0)
+    assert conf["brier"] == pytest.approx((0.05**2 + 0.2**2 + 0.2**2 + 0.6**2) / 4)
+    assert [b["n"] for b in conf["bins"]] == [1, 1, 1, 1]
+    assert conf["bins"][0]["within_2m_fraction"] == 0.0
+    assert "ROC AUC for the gross ones 1.000" in render_markdown(doc)

@@ -108,6 +108,7 @@ def summarize(outcomes: Sequence, *, suite: str = "paper", limit: int | None = N
         "samples": [_sample(o) for o in depth_objects + static_objects],
         "long_range_static": _long_range_static(static_objects),
         "bystanders": _bystanders(by_kind["depth"]),
+        "confidence": _confidence(by_kind["depth"]),
         "moving": _moving(by_kind["moving"]),
         "radar_only": _radar_only(by_kind["radar_only"]),
         "reflectivity": _reflectivity(by_kind["reflectivity"]),
@@ -155,6 +156,37 @@ def _bystanders(records: list[dict]) -> dict:
             "bystanders_by_label": {label: _group_summary([o for o in others
                                                             if o["label"] == label])
                                     for label in ("car", "person", "stop sign")}}
+
+
+CONFIDENCE_BINS = (0.25, 0.5, 0.75, 0.9)
+"""Edges of the reliability table of Metamoran's ``confidence``."""
+
+
+def _confidence(records: list[dict]) -> dict:
+    """How well Metamoran's ``confidence`` (P(within :data:`GROSS_ERROR_M`),
+    :mod:`metamoran.fusion.confidence`) tells its gross errors: over every ranged object
+    of the depth scenes, targets and bystanders; ROC AUC of (1 - confidence) for gross,
+    Brier score, and predicted vs observed share within 2 m per confidence bin."""
+    from sklearn.metrics import brier_score_loss, roc_auc_score
+
+    pairs = [(o["confidence"], abs(o["depth_error_m"]["metamoran"]) <= GROSS_ERROR_M)
+             for r in records for o in r["objects"] + (r.get("bystanders") or [])
+             if o.get("confidence") is not None
+             and o["depth_error_m"].get("metamoran") is not None]
+    if not pairs:
+        return {"n": 0}
+    conf = np.array([c for c, _ in pairs])
+    good = np.array([g for _, g in pairs])
+    bins = np.digitize(conf, CONFIDENCE_BINS)
+    edges = (0.0,) + CONFIDENCE_BINS + (1.0,)
+    table = [{"confidence": [edges[k], edges[k + 1]], "n": int((bins == k).sum()),
+              "mean_confidence": float(conf[bins == k].mean()),
+              "within_2m_fraction": float(good[bins == k].mean())}
+             for k in range(len(edges) - 1) if np.any(bins == k)]
+    both = len(set(good.tolist())) > 1
+    return {"n": len(pairs), "n_gross": int((~good).sum()),
+            "auc_gross": float(roc_auc_score(~good, -conf)) if both else None,
+            "brier": float(brier_score_loss(good, conf)), "bins": table}
 
 
 def _group_summary(objects: list[dict]) -> dict:
@@ -583,6 +615,7 @@ def render_markdown(doc: dict, figures: Sequence[str | PathLike] = ()) -> str:
     lines += ["", f"Metamoran status of the {det['n_objects']} depth objects: "
               + ", ".join(f"{k} {v}" for k, v in det["statuses"].items()) + "."]
     lines += _bystander_table(doc.get("bystanders"))
+    lines += _confidence_lines(doc.get("confidence"))
     ro = doc["radar_only"]
     if ro["n"]:
         m = ro["confusion"]["matrix"]
@@ -650,6 +683,22 @@ def _bystander_table(summary: dict | None) -> list[str]:
         gross = "-" if g["gross_error_fraction"] is None else f"{g['gross_error_fraction']:.0%}"
         lines.append(f"| {title} | {g['n']} | {err['n']} | {_fmt(err['median'])} / "
                      f"{_fmt(err['mean'])} | {gross} | {_fmt(mono['median'])} |")
+    return lines
+
+
+def _confidence_lines(summary: dict | None) -> list[str]:
+    if not summary or not summary.get("n"):
+        return []
+    auc = summary["auc_gross"]
+    lines = ["", f"Metamoran's `confidence` over these {summary['n']} ranged objects "
+             f"({summary['n_gross']} gross): ROC AUC for the gross ones "
+             f"{_fmt(auc, 3) if auc is not None else 'n/a'}, Brier score "
+             f"{_fmt(summary['brier'], 3)}.", "",
+             "| confidence | n | mean confidence | within 2 m |", "|---|---|---|---|"]
+    for b in summary["bins"]:
+        lo, hi = b["confidence"]
+        lines.append(f"| {lo:g}-{hi:g} | {b['n']} | {_fmt(b['mean_confidence'])} | "
+                     f"{_fmt(b['within_2m_fraction'])} |")
     return lines
 
 

@@ -36,6 +36,13 @@ import numpy as np
 from ..types import OBJECT_LABELS, Capture, Instance
 from .baselines import monocular_depth, naive_fusion_depth
 from .clutter import CleanResult, cancel_clutter, cancel_peaks
+from .confidence import (
+    SHIPPED_CONFIDENCE_MODEL,
+    ConfidenceModel,
+    choice_features,
+    depth_confidence,
+    load_confidence_model,
+)
 from .consistency import BAND_BELOW_BOUND_DB, class_consistent_power
 from .contour import CLASS_EXTENT_M, Contour, extract_contour
 from .geometry import AngularSpan, angular_span, mask_cut_by_frame
@@ -100,6 +107,10 @@ class PipelineOptions:
         object whose mask is not cut by an occluder) more than 20 dB below it
         (:mod:`metamoran.fusion.consistency`, Sec. 4.3) before the peak choice; needs
         the weak bounds.
+    confidence_model : ConfidenceModel, optional
+        Model of each object's ``confidence`` (:mod:`metamoran.fusion.confidence`: the
+        probability that its depth is within 2 m of the truth). Default: the shipped
+        ``depth_confidence.json``; without it, a logistic of the z-score.
     """
 
     object_ids: tuple[int, ...] | None = None
@@ -116,6 +127,7 @@ class PipelineOptions:
     radar_only: bool = False
     class_consistency: bool = True
     size_prior: bool = True
+    confidence_model: ConfidenceModel | None = None
 
 
 @dataclass
@@ -185,12 +197,12 @@ def run_pipeline(
     with timer.stage("clutter"):
         cleans = _cancel_clutter_per_target(samples, capture, channels, targets, options)
         after = _after_heatmap(samples, cleans, targets, capture, channels)
-    bounds = _bounds(options)
+    bounds, confidence = _bounds(options), _confidence_model(options)
     objects = []
     for target, clean in zip(targets, cleans, strict=True):
         with timer.stage("objects"):
             objects.append(_range_object(capture, target, spans, clean.residual, channels,
-                                         raw_plain, bounds, options))
+                                         raw_plain, bounds, confidence, options))
     with timer.stage("moving"):
         moving = _moving(capture, cube, objects)
     timer.timing["total"] = time.perf_counter() - start
@@ -360,6 +372,14 @@ def _other_instances_in_span(
     return found
 
 
+def _confidence_model(options: PipelineOptions) -> ConfidenceModel | None:
+    if options.confidence_model is not None:
+        return options.confidence_model
+    if not SHIPPED_CONFIDENCE_MODEL.is_file():  # not installed: the z-score logistic
+        return None
+    return load_confidence_model()
+
+
 def _bounds(options: PipelineOptions) -> WeakBounds | None:
     if not options.use_weak_bounds:
         return None
@@ -379,6 +399,7 @@ def _range_object(
     channels: ChannelSet,
     raw_plain: Heatmap,
     bounds: WeakBounds | None,
+    confidence: ConfidenceModel | None,
     options: PipelineOptions,
 ) -> ObjectResult:
     inst = target.instance
@@ -470,7 +491,15 @@ def _range_object(
                              margin_m=tail_m)
     depth = _refine_on_grid(mf, depth)
     score = _robust_z(mf.power, mf.power[int(np.argmin(np.abs(mf.depths_m - depth)))])
-    result.confidence = float(1.0 / (1.0 + np.exp(-(score - options.detection_threshold) / 2)))
+    if np.isfinite(score):
+        features = choice_features(
+            z=score, rule=why, truncated=occlusion.truncated, depth_m=depth,
+            monocular_depth_m=result.monocular_depth_m,
+            passband_range_m=config.if_passband_range_m, depths_m=mf.depths_m,
+            power=mf.power, label=inst.label, range_resolution_m=config.range_resolution_m)
+        result.confidence = depth_confidence(features, confidence,
+                                             z_threshold=options.detection_threshold)
+        result.diagnostics["confidence_features"] = features
     result.diagnostics.update({"matched_filter": mf, "score": score, "span": target.span,
                                "samples": samples, "occlusion": occlusion,
                                "occluder_depth_m": occluder_depth, "chosen_depth_m": depth})
