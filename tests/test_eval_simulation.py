@@ -201,11 +201,10 @@ def test_ranging_every_object_gives_the_target_the_result_it_gets_alone():
                                             > capture.config.if_passband_range_m)
 
 
-def test_every_fourth_depth_scene_scores_its_uncut_bystanders():
-    from metamoran.eval.scene import BYSTANDER_SCENE_EVERY, evaluate_scene
+def test_a_bystander_scene_scores_its_uncut_bystanders():
+    from metamoran.eval.scene import evaluate_scene
     from metamoran.fusion.geometry import mask_cut_by_frame
 
-    assert BYSTANDER_SCENE_EVERY == 4
     record = evaluate_scene({"scenario": "depth-los", "seed": 3, "index": 0})
     capture = simulated_capture("depth-los", seed=3, index=0, image=False, lidar=False)
     target = capture.truth[0].id

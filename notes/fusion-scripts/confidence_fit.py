@@ -19,6 +19,13 @@ LABELS = ("person", "stop sign")
 NAMES = (["log_z", "truncated", "abs_log_depth_over_mono", "mono_beyond_passband",
           "runner_up"] + [f"rule={r}" for r in RULES] + [f"label={x}" for x in LABELS])
 GROSS_M = 2.0
+SOURCE = ("scikit-learn LogisticRegression (C=1) on simulated development captures only: "
+          "depth-los seeds 41 and 43, depth-plos seeds 42 and 44 (index 0-35), "
+          "long-range-static seeds 41 and 43 (index 0-14); every segmented car, person and "
+          "stop sign ranged ok whose mask is not cut by the image edge (targets and the "
+          "others in view), gross = |error| > 2 m; notes/fusion-scripts/"
+          "confidence_features.py and confidence_fit.py fit (notes/fusion-accuracy.md, "
+          "Session 7)")
 assert tuple(NAMES) == CONFIDENCE_FEATURES
 
 
@@ -51,9 +58,12 @@ mode, model_path, *data = sys.argv[1:]
 rows, X, y = load(data)
 if mode == "fit":
     fit = LogisticRegression(C=1.0, max_iter=2000).fit(X, y)
-    json.dump({"features": NAMES, "coef": fit.coef_[0].tolist(),
-               "intercept": float(fit.intercept_[0]), "n_train": int(len(y)),
-               "n_gross": int((~y).sum())}, open(model_path, "w"), indent=1)
+    json.dump({"format": "metamoran.depth_confidence", "version": 1,
+               "model": "confidence = P(|d* - d| <= 2 m) = 1 / (1 + exp(-(coef . x + "
+                        "intercept))), x = metamoran.fusion.confidence.choice_features",
+               "features": NAMES, "coef": [round(c, 6) for c in fit.coef_[0].tolist()],
+               "intercept": round(float(fit.intercept_[0]), 6), "n_train": int(len(y)),
+               "n_gross": int((~y).sum()), "source": SOURCE}, open(model_path, "w"), indent=1)
     for n, c in zip(NAMES, fit.coef_[0]):
         print(f"  {n:32s} {c:+.3f}")
     print("  intercept", round(float(fit.intercept_[0]), 3))

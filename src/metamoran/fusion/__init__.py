@@ -20,6 +20,8 @@ Stages and modules (paper sections in brackets):
 ``occlusion``          occluder detection from masks; farther/closer peak rule [Sec. 6.1]
 ``size_prior``         depth floor / ceiling from class size and mask span (bounds the
                        search beside the monocular window) [Sec. 4]
+``confidence``         P(the chosen depth is within 2 m): logistic model of the choice,
+                       fitted on development captures, ``data/depth_confidence.json``
 ``imaging``            sparse peaks + shifted contour + per-azimuth-bin outlier
                        rejection = depth image; modified Hausdorff error [Sec. 5, Alg. 2]
 ``baselines``          naive fusion and monocular depth [Sec. 7]
