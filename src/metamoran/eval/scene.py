@@ -76,8 +76,9 @@ BYSTANDER_SCENE_EVERY = 4
 """Simulated depth scenes whose index is a multiple of this are ranged with every car,
 person and stop sign an object and score the others too. The targets' results are the
 same either way (the pipeline ranges each object as if it were alone); ranging all of a
-scene's objects costs ~3x the target alone, and a quarter of the scenes (~80 other
-objects in the paper suite) keeps the suite within its 10 minutes."""
+scene's objects costs ~3x the target alone, and a quarter of the scenes (46 of the
+paper suite's 176, with 115 other objects in view) keeps the suite within its 10
+minutes."""
 
 
 SIMULATED_CAMERA_READ = {

@@ -411,9 +411,9 @@ def _range_object(
     config, spacing = capture.config, capture.array.element_spacing_m
     contour = target.contour
     result.monocular_depth_m = monocular_depth(contour)
-    if contour.reference_range_m > config.if_passband_range_m:
+    if result.monocular_depth_m > config.if_passband_range_m:
         result.notes.append(
-            f"monocular depth {contour.reference_range_m:.1f} m is beyond the "
+            f"monocular depth {result.monocular_depth_m:.1f} m is beyond the "
             f"{config.if_passband_range_m:.1f} m this configuration ranges (IF pass band): "
             "the object may be out of the radar's reach, its depth a nearer reflector's")
     result.naive_fusion_depth_m = naive_fusion_depth(raw_plain, target.span,
