@@ -6,7 +6,10 @@ Equivalent to::
     metamoran run OUT/captures/<bundle> --out OUT/run
 
 followed by a table of each object's depth from Metamoran, the two baselines and the
-simulator's ground truth. Figures and ``result.json`` are in ``OUT/run``.
+simulator's ground truth: ``truth.json`` for the scene's target, and
+:func:`metamoran.sim.bundle.bystander_truths` for the other cars, persons and signs the
+pipeline ranged (the whole object's nearest point: one cut by the image edge is ranged
+on its part in view). Figures and ``result.json`` are in ``OUT/run``.
 """
 
 from __future__ import annotations
@@ -17,21 +20,25 @@ import sys
 from pathlib import Path
 
 from .cli.main import main as metamoran
+from .sim.bundle import bystander_truths
 
 
-def _table(result: dict, truth: dict) -> str:
+def _table(result: dict, truth: dict, others: dict[int, float]) -> str:
     truth_by_id = {o["id"]: o for o in truth.get("objects", [])}
-    lines = [f"{'id':>3} {'label':<10} {'status':<10} {'truth':>8} {'metamoran':>10} "
-             f"{'naive':>8} {'monocular':>10}"]
+    lines = [f"{'id':>3} {'label':<10} {'role':<7} {'status':<10} {'truth':>8} "
+             f"{'metamoran':>10} {'naive':>8} {'monocular':>10}"]
 
     def fmt(value):
         return f"{value:.2f}" if isinstance(value, int | float) else "-"
 
     for obj in result["objects"]:
         base = obj.get("baselines", {})
-        true_depth = truth_by_id.get(obj["id"], {}).get("depth_m")
+        target = obj["id"] in truth_by_id
+        true_depth = (truth_by_id[obj["id"]].get("depth_m") if target
+                      else others.get(obj["id"]))
         lines.append(
-            f"{obj['id']:>3} {obj['label']:<10} {obj['status']:<10} {fmt(true_depth):>8} "
+            f"{obj['id']:>3} {obj['label']:<10} {'target' if target else 'other':<7} "
+            f"{obj['status']:<10} {fmt(true_depth):>8} "
             f"{fmt(obj['depth_m']):>10} {fmt(base.get('naive_fusion_depth_m')):>8} "
             f"{fmt(base.get('monocular_depth_m')):>10}"
         )
@@ -54,8 +61,9 @@ def run_demo(out_dir: Path, *, scenario: str = "depth-los", seed: int = 7) -> in
     result = json.loads((run_dir / "result.json").read_text())
     truth_path = bundle / "truth.json"
     truth = json.loads(truth_path.read_text()) if truth_path.is_file() else {}
+    others = {t.id: t.depth_m for t in bystander_truths(scenario, seed=seed, index=0)}
     print(f"\ncapture: {bundle}\nresult:  {run_dir / 'result.json'}")
-    print(_table(result, truth))
+    print(_table(result, truth, others))
     figures = sorted(p.name for p in run_dir.glob("*.png"))
     print(f"figures: {', '.join(figures)}")
     return 0
