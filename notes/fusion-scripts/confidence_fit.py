@@ -72,7 +72,8 @@ else:
     m = json.load(open(model_path))
     p = 1 / (1 + np.exp(-(X @ np.array(m["coef"]) + m["intercept"])))
 report("model", y, p, rows)
-old = np.array([r["confidence"] for r in rows])
+# the confidence before the model: the logistic of the z-score around 6
+old = np.array([1 / (1 + math.exp(-min(r["z"] - 6.0, 700.0) / 2)) for r in rows])
 report("old conf", y, old, rows)
 for name, q in (("model", p), ("old conf", old)):
     bins = np.digitize(q, [0.25, 0.5, 0.75, 0.9])
