@@ -54,6 +54,7 @@ PEAK_RULES = ("closer peak", "farther peak", "peak behind the occluder",
 (the prefix of its reason)."""
 
 _OTHER_LABELS = ("person", "stop sign")
+"""Classes with their own feature; ``car`` is the reference."""
 
 CONFIDENCE_FEATURES = (
     ("log_z", "truncated", "abs_log_depth_over_mono", "mono_beyond_passband", "runner_up")
@@ -62,7 +63,12 @@ CONFIDENCE_FEATURES = (
 """Feature names, in the order of the shipped coefficients."""
 
 _RUNNER_UP_CELLS = 3
+"""A runner-up P(d) peak must lie more than this many range cells from d* (the chosen
+peak's own range sidelobes stay within about two, ``pipeline``'s ``tail_m``)."""
+
 _RUNNER_UP_CAP = 2.0
+"""``runner_up`` is capped here: beyond, how much larger the peak a rule passed over
+is says nothing more."""
 
 
 @dataclass(frozen=True)
