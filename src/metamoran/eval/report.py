@@ -22,6 +22,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ..fusion.confidence import GROSS_ERROR_M
 from .metrics import error_summary
 
 __all__ = ["PAPER", "METHODS", "RANGE_BUCKETS_M", "summarize", "compare_with_paper",
@@ -36,10 +37,6 @@ METHOD_TITLES = {"metamoran": "Metamoran", "naive_fusion": "naive radar+camera",
 RANGE_BUCKETS_M = (("0-20 m", 0.0, 20.0), ("20-60 m", 20.0, 60.0), ("60-95 m", 60.0, 95.0))
 """Range buckets of the depth breakdown: the paper's 4.2 cm (0-20 m) and 11.6 cm
 (20-60 m) configurations (Sec. 9.1), plus the long-range static cars (Sec. 9.3)."""
-
-GROSS_ERROR_M = 2.0
-"""A depth error larger than this, metres (about half a car's length), is another
-reflector's range, not a coarse estimate of the object's own."""
 
 MOSTLY_HIDDEN_FRACTION = 0.3
 """Objects of which less than this fraction of the radar-visible surface is seen (the
@@ -146,9 +143,11 @@ def _bystanders(records: list[dict]) -> dict:
                for o in r["objects"]]
     others = [o for r in runs for o in r["bystanders"]]
     beyond = [o for o in others if o["beyond_passband"]]
-    hidden = [o for o in others if not o["beyond_passband"]
-              and (o.get("visible_fraction") or 0.0) < MOSTLY_HIDDEN_FRACTION]
-    rest = [o for o in others if o not in beyond and o not in hidden]
+    in_range = [o for o in others if not o["beyond_passband"]]
+    hidden = [o for o in in_range
+              if (o.get("visible_fraction") or 0.0) < MOSTLY_HIDDEN_FRACTION]
+    rest = [o for o in in_range
+            if (o.get("visible_fraction") or 0.0) >= MOSTLY_HIDDEN_FRACTION]
     groups = {"targets": targets, "bystanders": others, "bystanders_in_view": rest,
               "bystanders_beyond_passband": beyond, "bystanders_mostly_hidden": hidden}
     return {"n_scenes": len(runs),
@@ -192,10 +191,7 @@ def _confidence(records: list[dict]) -> dict:
 def _group_summary(objects: list[dict]) -> dict:
     errors = [abs(e) for e in (o["depth_error_m"].get("metamoran") for o in objects)
               if e is not None]
-    statuses = defaultdict(int)
-    for obj in objects:
-        statuses[obj["status"]] += 1
-    return {"n": len(objects), "statuses": dict(statuses),
+    return {"n": len(objects), "statuses": _detection(objects)["statuses"],
             "depth_error_m": _method_summaries(objects, "depth_error_m"),
             "gross_error_fraction": (sum(e > GROSS_ERROR_M for e in errors) / len(errors)
                                      if errors else None)}
