@@ -166,3 +166,21 @@ def test_projection_uses_whole_scene_time_and_cpu_seconds_when_recorded():
     assert proj["cpu_stage_s"] == {"simulate": pytest.approx(18.0), "score": pytest.approx(36.0)}
     assert project_full_suite([{"scenario": "radar-only", "timing_s": {"total": 1.0}}],
                               workers=2)["cpu_serial_s"] is None
+
+
+def test_projection_weights_scenes_that_range_every_object_by_their_own_count():
+    from metamoran.eval.report import project_full_suite
+    from metamoran.eval.scene import scores_bystanders
+    from metamoran.eval.suite import paper_suite
+
+    los = [s for s in paper_suite() if s["scenario"] == "depth-los"]
+    n_every = sum(scores_bystanders(s) for s in los)
+    assert 0 < n_every < len(los) and scores_bystanders(los[0]) and not scores_bystanders(los[1])
+    records = [{"scenario": "depth-los", "bystanders": [], "timing_s": {"scene": 9.0}},
+               {"scenario": "depth-los", "timing_s": {"scene": 3.0}}]
+    proj = project_full_suite(records, workers=1)
+    assert proj["serial_s"] == pytest.approx(n_every * 9.0 + (len(los) - n_every) * 3.0)
+    assert proj["approximated"] == []
+    only_every = project_full_suite(records[:1], workers=1)  # the other kind from it
+    assert only_every["serial_s"] == pytest.approx(len(los) * 9.0)
+    assert only_every["approximated"] == ["depth-los (targets)"]

@@ -44,6 +44,7 @@ __all__ = [
     "MOVING_TOLERANCE_CELLS",
     "SPAN_GUARD_DEG",
     "BYSTANDER_SCENE_EVERY",
+    "scores_bystanders",
 ]
 
 LIDAR_WINDOW_BEFORE_M = 0.25
@@ -147,8 +148,7 @@ def evaluate_scene(spec: dict) -> dict:
         scenario = spec["scenario"]
         capture = simulated_scene_capture(spec)
     bystanders = None
-    if ("capture" not in spec and SIMULATED_CAMERA_READ.get(scenario) and capture.truth
-            and int(spec.get("index", 0)) % BYSTANDER_SCENE_EVERY == 0):
+    if scores_bystanders(spec) and capture.truth:
         bystanders = _simulated_bystanders(spec, capture)
     simulate_wall_s = time.perf_counter() - wall_start
     simulate_cpu_s = time.process_time() - cpu_start
@@ -161,6 +161,14 @@ def evaluate_scene(spec: dict) -> dict:
                        "score": round(scene_cpu_s - simulate_cpu_s, 4),
                        "scene": round(scene_cpu_s, 4)}
     return record
+
+
+def scores_bystanders(spec: dict) -> bool:
+    """Whether :func:`evaluate_scene` ranges every car, person and sign of scene ``spec``
+    and scores the others too: a simulated depth scene whose index is a multiple of
+    :data:`BYSTANDER_SCENE_EVERY` (a scene without a target scores none)."""
+    return ("capture" not in spec and bool(SIMULATED_CAMERA_READ.get(spec.get("scenario")))
+            and int(spec.get("index", 0)) % BYSTANDER_SCENE_EVERY == 0)
 
 
 def simulated_scene_capture(spec: dict) -> Capture:
