@@ -16,7 +16,8 @@ import numpy as np
 from scipy import fft as sp_fft
 
 from harness import median_cpu_seconds, median_seconds, record
-from metamoran.fusion.moving import _beam_powers, _tdm_correction, detect_moving
+from metamoran.fusion.moving import detect_moving
+from metamoran.fusion.moving.beams import _beam_powers, _tdm_correction
 from metamoran.fusion.radar_only import radar_only_objects_from_cube
 from metamoran.radar.array import mmwcas_array
 from metamoran.radar.config import PRESETS

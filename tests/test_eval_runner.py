@@ -181,11 +181,12 @@ def test_the_real_scene_dependencies_cover_the_evaluation_path_only():
 
     relative = {p.as_posix().rsplit("/metamoran/", 1)[1] for p in scene_dependencies()}
     for needed in ("sim/radar_signal.py", "sim/bundle.py", "sim/camera.py",
-                   "sim/scenarios.py", "fusion/pipeline.py", "fusion/moving.py",
+                   "sim/scenarios.py", "fusion/pipeline.py", "fusion/moving/__init__.py",
                    "fusion/radar_only.py", "io/mmwcas.py", "radar/processing.py",
                    "eval/scene.py", "eval/metrics.py", "eval/runner.py", "types.py",
-                   "data/weak_reflection_bounds.json", "data/mono_depth_error_model.json"):
+                   "data/weak_reflection_bounds.json", "data/mono_depth_error_model.json",
+                   "fusion/moving/detect.py"):
         assert needed in relative, needed
     for unrelated in ("cli/eval.py", "cli/main.py", "eval/report.py", "eval/figures.py",
-                      "demo.py"):
+                      "demo.py", "fusion/moving/figures.py"):
         assert unrelated not in relative, unrelated

@@ -180,7 +180,7 @@ def _point_sweep_simulator(amplitude_at_100m: float):
 
 def test_coarse_range_sweep_follows_the_radar_equation(tmp_path):
     from metamoran.fusion.moving import sweep_detection_range
-    from metamoran.fusion.moving_figures import plot_range_doppler, plot_snr_vs_range
+    from metamoran.fusion.moving.figures import plot_range_doppler, plot_snr_vs_range
 
     simulate = _point_sweep_simulator(0.045)
     sweeps = sweep_detection_range([100.0, 200.0, 300.0], labels=("car",), seeds=(1,),
@@ -233,7 +233,8 @@ def _literal_beam_powers(spectrum, config, array):
 
 
 def test_fast_beam_powers_equal_the_literal_computation(multi_target_scene):
-    from metamoran.fusion.moving import _beam_powers, detection_map
+    from metamoran.fusion.moving import detection_map
+    from metamoran.fusion.moving.beams import _beam_powers
     from metamoran.radar.processing import doppler_fft, range_fft, remove_static_clutter
 
     _, cube = multi_target_scene
@@ -284,13 +285,13 @@ def test_doppler_integration_finds_a_spread_target_the_coherent_detector_misses(
 
 def test_integrated_statistic_of_noise_stays_under_its_threshold():
     """Noise-only frames: the largest integrated sum is below the derived threshold."""
-    from metamoran.fusion.moving import (
-        _allowed_cells,
+    from metamoran.fusion.moving.beams import (
         _beam_noise_power,
         _beam_powers,
         _channel_noise_power,
-        _harmonic_number,
     )
+    from metamoran.fusion.moving.coherent import _allowed_cells
+    from metamoran.fusion.moving.integrated import _harmonic_number
     from metamoran.radar.cfar import max_exponential_sum_threshold
     from metamoran.radar.processing import doppler_fft, range_fft, remove_static_clutter
 

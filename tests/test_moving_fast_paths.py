@@ -16,6 +16,10 @@ import numpy as np
 import pytest
 
 import metamoran.fusion.moving as mv
+from metamoran.fusion.moving import beams as mv_beams
+from metamoran.fusion.moving import detect as mv_detect
+from metamoran.fusion.moving import integrated as mv_integrated
+from metamoran.fusion.moving import spectrum as mv_spectrum
 from metamoran.radar.array import mmwcas_array
 from metamoran.radar.cfar import _max_exponential_sum_threshold, max_exponential_sum_threshold
 from metamoran.radar.config import PRESETS
@@ -26,7 +30,7 @@ ARRAY = mmwcas_array()
 
 def _previous_beam_powers(spectrum, config, array, *, elevated_rows=True, cells_per_block=128):
     """``_beam_powers`` before session 3 (complex GEMMs, fftshifted spectrum), verbatim."""
-    tx_rows, positions, n_fft = mv._azimuth_positions(array, elevated_rows=elevated_rows)
+    tx_rows, positions, n_fft = mv_beams._azimuth_positions(array, elevated_rows=elevated_rows)
     n_doppler, _, n_rx, n_range = spectrum.shape
     n_tx = len(tx_rows)
     beams = np.arange(n_fft)
@@ -36,10 +40,11 @@ def _previous_beam_powers(spectrum, config, array, *, elevated_rows=True, cells_
     n_slots = len(config.tx_order)
     aliases = range(-(n_slots // 2), n_slots - n_slots // 2)
     alias_phase = np.stack(
-        [mv._tdm_correction(2 * m * config.max_velocity_mps, config)[tx_rows] for m in aliases]
+        [mv_beams._tdm_correction(2 * m * config.max_velocity_mps, config)[tx_rows]
+         for m in aliases]
     ).astype(np.complex64)  # (alias, tx)
     measured_mps = (np.arange(n_doppler) - n_doppler // 2) * config.velocity_resolution_mps
-    base = np.stack([mv._tdm_correction(v, config)[tx_rows] for v in measured_mps]).astype(
+    base = np.stack([mv_beams._tdm_correction(v, config)[tx_rows] for v in measured_mps]).astype(
         np.complex64
     )  # (doppler, tx)
     corrected = spectrum[:, tx_rows] * base[:, :, None, None]  # (doppler, tx, rx, range)
@@ -88,12 +93,13 @@ def test_spectrum_equals_the_previous_chain_to_the_bit(windows):
     cube = _noise_cube(config, np.random.default_rng(1), static_amplitude=30.0)
     before = cube.copy()
     range_window, doppler_window = windows
-    fast = mv._moving_spectrum(cube, range_window=range_window, doppler_window=doppler_window)
+    fast = mv_spectrum._moving_spectrum(cube, range_window=range_window,
+                                        doppler_window=doppler_window)
     previous = _previous_spectrum(cube, range_window=range_window, doppler_window=doppler_window)
     assert np.array_equal(np.fft.fftshift(fast, axes=0), previous)
     assert np.array_equal(cube, before)  # the caller's frame is not touched
     for doppler_bin in (0, 7, 8, 15):
-        assert np.array_equal(mv._doppler_row(fast, doppler_bin), previous[doppler_bin])
+        assert np.array_equal(mv_spectrum._doppler_row(fast, doppler_bin), previous[doppler_bin])
 
 
 def _relative_gap(fast, reference):
@@ -118,8 +124,9 @@ def test_beam_powers_equal_the_previous_implementation(elevated_rows, n_samples)
     )
     spectrum = _previous_spectrum(cube)
     previous = _previous_beam_powers(spectrum, config, ARRAY, elevated_rows=elevated_rows)
-    fast = mv._beam_powers(spectrum, config, ARRAY, elevated_rows=elevated_rows, range_chunk=32)
-    unshifted = mv._beam_powers(
+    fast = mv_beams._beam_powers(spectrum, config, ARRAY, elevated_rows=elevated_rows,
+                                 range_chunk=32)
+    unshifted = mv_beams._beam_powers(
         np.fft.ifftshift(spectrum, axes=0), config, ARRAY, elevated_rows=elevated_rows,
         fft_order=True,
     )
@@ -137,7 +144,7 @@ def test_beam_powers_equal_the_previous_implementation(elevated_rows, n_samples)
 
 def test_beam_noise_power_equals_the_previous_one():
     powers = np.random.default_rng(5).exponential(size=(16, 40, 128)).astype(np.float32)
-    assert np.array_equal(mv._beam_noise_power(powers.copy(), 12),
+    assert np.array_equal(mv_beams._beam_noise_power(powers.copy(), 12),
                           _previous_beam_noise_power(powers.copy(), 12))
 
 
@@ -145,7 +152,7 @@ def test_open_row_sum_equals_the_masked_sum_to_the_bit():
     powers = np.random.default_rng(6).exponential(size=(16, 40, 128)).astype(np.float32)
     for open_rows in (np.arange(16) != 8, np.arange(16) % 3 == 1, np.zeros(16, bool)):
         expected = (powers * open_rows[:, None, None]).sum(axis=0)
-        assert np.array_equal(mv._open_row_sum(powers, open_rows), expected)
+        assert np.array_equal(mv_integrated._open_row_sum(powers, open_rows), expected)
 
 
 def test_cached_threshold_equals_the_computation():
@@ -159,23 +166,24 @@ def test_cached_threshold_equals_the_computation():
 
 
 def _previous_pipeline(monkeypatch):
-    """Swap every session-3 fast path of ``moving`` for the previous implementation."""
+    """Swap every session-3 fast path of ``moving`` for the previous implementation
+    (in the modules that look them up: ``detect`` and ``integrated``)."""
     monkeypatch.setattr(
-        mv, "_moving_spectrum",
+        mv_detect, "_moving_spectrum",
         lambda cube, *, range_window, doppler_window: np.fft.ifftshift(
             _previous_spectrum(cube, range_window=range_window, doppler_window=doppler_window),
             axes=0,
         ),
     )
     monkeypatch.setattr(
-        mv, "_beam_powers",
+        mv_detect, "_beam_powers",
         lambda spectrum, config, array, *, fft_order=False, **_: _previous_beam_powers(
             np.fft.fftshift(spectrum, axes=0) if fft_order else spectrum, config, array
         ),
     )
-    monkeypatch.setattr(mv, "_beam_noise_power", _previous_beam_noise_power)
+    monkeypatch.setattr(mv_detect, "_beam_noise_power", _previous_beam_noise_power)
     monkeypatch.setattr(
-        mv, "_open_row_sum",
+        mv_integrated, "_open_row_sum",
         lambda powers, open_rows: (powers * open_rows[:, None, None]).sum(axis=0),
     )
 

@@ -33,6 +33,7 @@ import time
 import numpy as np
 
 from metamoran.fusion import moving
+from metamoran.fusion.moving.beams import _beam_powers
 from metamoran.radar.array import mmwcas_array
 from metamoran.radar.processing import doppler_fft, range_fft, remove_static_clutter
 from metamoran.sim.link_budget import noise_std_counts
@@ -96,7 +97,7 @@ def _frame(label: str, seed: int, range_m: float, *, free_space: bool = False) -
                            window="boxcar", axis=0)
     _, n_tx, n_rx, _ = spectrum.shape
     sigma2 = noise_std_counts(config.sample_rate_hz, config.rx_gain_db) ** 2
-    powers = moving._beam_powers(spectrum, config, ARRAY) / (
+    powers = _beam_powers(spectrum, config, ARRAY) / (
         n_tx * n_rx * sigma2 * config.n_samples * config.n_loops)
     _, range_bin, beam = np.unravel_index(np.argmax(powers), powers.shape)
     line = np.sort(powers[:, range_bin, beam])[::-1]

@@ -24,6 +24,11 @@ import time
 import numpy as np
 
 
+def _matcher(module):
+    """``_match_target`` of a single-file ``fusion.moving`` or of the package's ``sweep``."""
+    return getattr(module, "_match_target", None) or module.sweep._match_target
+
+
 def main(old_root: str, frames: str, pattern: str, repeats: str, out_path: str) -> None:
     sys.path.insert(0, old_root)
     import metamoran_old.fusion.moving as old
@@ -50,8 +55,8 @@ def main(old_root: str, frames: str, pattern: str, repeats: str, out_path: str) 
                                         round(d.velocity_mps, 3), round(d.snr_db, 2),
                                         d.doppler_integrated] for d in dets]
                 if frame is not None:
-                    m = module._match_target(dets, frame, match_range_m=3.0,
-                                             match_azimuth_rad=math.radians(1.5))
+                    m = _matcher(module)(dets, frame, match_range_m=3.0,
+                                         match_azimuth_rad=math.radians(1.5))
                     rec[name + "_det"] = None if m is None else [
                         round(m.snr_db, 2), m.doppler_integrated,
                         round(m.range_m - frame.truth_range_m, 3)]

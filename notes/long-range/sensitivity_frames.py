@@ -5,7 +5,7 @@ Usage (from the tree root)::
     PYTHONPATH=src python notes/long-range/sensitivity_frames.py OUTDIR
 
 Writes one pickle per frame: full ``long-range-moving`` scenes through
-``fusion.moving._scenario_simulator`` (what ``sweep_detection_range`` simulates by default)
+``fusion.moving.sweep._scenario_simulator`` (what ``sweep_detection_range`` simulates by default)
 for the person every 10 m 150-260 m, the car at 300/305/310 m and the stop sign at
 298/305 m, seeds 1 and 2; and 30 noise-only range-320m frames (the scene's radar preset,
 no objects, thermal noise + int16 quantisation, seeds 101-130).
@@ -18,7 +18,7 @@ import sys
 import time
 from pathlib import Path
 
-from metamoran.fusion import moving
+from metamoran.fusion.moving.sweep import _scenario_simulator
 from metamoran.radar.array import mmwcas_array
 from metamoran.sim.radar_signal import simulate_scene
 from metamoran.sim.scenarios import make_scene, scene_config
@@ -33,7 +33,7 @@ JOBS = (
 def main(out_dir: str) -> None:
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
-    simulate = moving._scenario_simulator("long-range-moving")
+    simulate = _scenario_simulator("long-range-moving")
     array = mmwcas_array()
     for seed in range(101, 131):
         path = out / f"noise_{seed}.pkl"

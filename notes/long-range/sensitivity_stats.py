@@ -1,5 +1,8 @@
 """Largest detection statistics of ``detect_moving`` against its thresholds (Session 4).
 
+Runs on a tree with ``session4-sensitivity-detector.patch`` applied (the single-file
+``fusion/moving.py`` of c1384ee or earlier; the re-test and top-k helpers exist only there).
+
 Usage (from the tree root, after ``sensitivity_frames.py OUTDIR``)::
 
     PYTHONPATH=src python notes/long-range/sensitivity_stats.py OUTDIR PATTERN OUT.json

@@ -29,6 +29,7 @@ Stages and modules (paper sections in brackets):
 ``figures``            heatmaps, P(d), depth images, labelled camera image
 ``pipeline``           ``run_pipeline(capture, *, options) -> PipelineResult``
 ``suite``              suite numbers against truth and lidar; bounds fitting
-``moving``             Doppler detection of moving objects (hook of ``run_pipeline``)
+``moving``             Doppler detection of moving objects (hook of ``run_pipeline``),
+                       one file per step, ``moving.figures`` [Sec. 4.3, 8.2]
 =====================  ===============================================================
 """

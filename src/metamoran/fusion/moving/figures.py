@@ -1,6 +1,6 @@
 """Figures of the moving-object chain: range-Doppler map with detections, SNR vs range.
 
-``python -m metamoran.fusion.moving_figures --out DIR`` runs the range sweep of
+``python -m metamoran.fusion.moving.figures --out DIR`` runs the range sweep of
 :func:`metamoran.fusion.moving.sweep_detection_range` on the simulator's
 ``long-range-moving`` scenario, writes ``DIR/range_sweep.json`` and draws
 ``DIR/dop_longrange.png`` (the paper's Fig. "dop_longrange": SNR and depth error
@@ -28,14 +28,11 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from ..radar.array import AntennaArray  # noqa: E402
-from ..radar.config import RadarConfig  # noqa: E402
-from .moving import (  # noqa: E402
-    MovingDetection,
-    RangeSweep,
-    detection_map,
-    sweep_detection_range,
-)
+from ...radar.array import AntennaArray  # noqa: E402
+from ...radar.config import RadarConfig  # noqa: E402
+from .detect import detection_map  # noqa: E402
+from .record import MovingDetection  # noqa: E402
+from .sweep import RangeSweep, sweep_detection_range  # noqa: E402
 
 __all__ = ["plot_range_doppler", "plot_snr_vs_range", "main"]
 
@@ -108,7 +105,7 @@ def _fmt(value: float) -> str:
 
 
 def _save(fig, path: str | Path) -> Path:
-    from ..io.atomic import atomic_open
+    from ...io.atomic import atomic_open
 
     path = Path(path)
     with atomic_open(path, "wb") as handle:
@@ -120,7 +117,7 @@ def _save(fig, path: str | Path) -> Path:
 
 def main(argv: list[str] | None = None) -> int:
     """Run the range sweep on the simulator, write the JSON and the figures."""
-    parser = argparse.ArgumentParser(prog="python -m metamoran.fusion.moving_figures")
+    parser = argparse.ArgumentParser(prog="python -m metamoran.fusion.moving.figures")
     parser.add_argument("--out", required=True)
     parser.add_argument("--ranges", default="60,100,150,200,230,260,280,300,310")
     parser.add_argument("--labels", default="car,stop sign,person")
@@ -131,11 +128,12 @@ def main(argv: list[str] | None = None) -> int:
     ranges = np.array([float(r) for r in args.ranges.split(",")])
     labels = tuple(args.labels.split(","))
     seeds = tuple(int(s) for s in args.seeds.split(","))
-    from .moving import _scenario_simulator, detect_moving
+    from .detect import detect_moving
+    from .sweep import _scenario_simulator
 
     simulate = _scenario_simulator("long-range-moving")
     sweeps = sweep_detection_range(ranges, labels=labels, seeds=seeds, simulate=simulate)
-    from ..io.atomic import atomic_write_json
+    from ...io.atomic import atomic_write_json
 
     atomic_write_json(out / "range_sweep.json",
                       {label: sweep.to_dict() for label, sweep in sweeps.items()})
