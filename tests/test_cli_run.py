@@ -97,3 +97,66 @@ def test_given_segmentation_is_trusted_on_a_dark_frame(bundle, tmp_path):
     path, _ = bundle  # the fixture's frame is nearly black, its segmentation holds a person
     doc = _result_of(path, tmp_path / "out")
     assert doc["mode"] == "fusion"
+
+
+def test_run_into_the_capture_folder_keeps_the_capture(bundle, tmp_path):
+    import shutil
+
+    path, _ = bundle
+    own = tmp_path / "capture"
+    shutil.copytree(path, own)
+    before = sorted(p.relative_to(own) for p in own.rglob("*"))
+    (own / "labels.png").write_text("an earlier run's figure")  # owned by run: replaced
+    doc = _result_of(own, own, "--objects", "1")
+    assert doc["objects"][0]["id"] == 1
+    after = sorted(p.relative_to(own) for p in own.rglob("*"))
+    assert set(before) <= set(after) and "result.json" in {p.name for p in after}
+    assert not (own / "labels.png").exists()  # --no-figures: no stale figure left
+    assert not [p for p in tmp_path.iterdir() if p.name.startswith(".")]
+
+
+def test_unknown_object_id_is_a_one_line_error_before_any_output(bundle, tmp_path, capsys):
+    path, _ = bundle
+    assert main(["run", str(path), "--out", str(tmp_path / "o"), "--objects", "1,999"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert err[-1].startswith("metamoran: error: --objects (expected instance ids")
+    assert err[-1].endswith("found 999)") and not (tmp_path / "o").exists()
+
+
+def test_output_path_through_a_file_fails_before_the_pipeline(bundle, tmp_path, capsys):
+    path, _ = bundle
+    (tmp_path / "afile").write_text("x")
+    assert main(["run", str(path), "--out", str(tmp_path / "afile" / "sub")]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "afile is a file" in err[0]  # no progress line: no work
+
+
+def test_usage_errors_are_one_line(tmp_path, capsys):
+    assert main(["run", str(tmp_path / "missing"), "--out", str(tmp_path / "o")]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and err[0].startswith("metamoran: error: Invalid value for")
+    assert "(see metamoran run --help)" in err[0]
+
+
+def test_sigterm_while_writing_removes_the_temporary_output(bundle, tmp_path, monkeypatch):
+    import os
+    import signal
+
+    import metamoran.fusion.result as result_module
+
+    path, _ = bundle
+    out = tmp_path / "o"
+    out.mkdir()
+    (out / "result.json").write_text("previous")
+
+    def killed(*args, **kwargs):
+        os.kill(os.getpid(), signal.SIGTERM)
+
+    monkeypatch.setattr(result_module, "write_result", killed)
+    before = signal.getsignal(signal.SIGTERM)
+    with pytest.raises(SystemExit) as exit_info:
+        main(["run", str(path), "--out", str(out), "--no-figures", "--objects", "1"])
+    assert exit_info.value.code == 128 + signal.SIGTERM
+    assert (out / "result.json").read_text() == "previous"
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["o"]
+    assert signal.getsignal(signal.SIGTERM) is before

@@ -1,4 +1,5 @@
 import json
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -76,3 +77,51 @@ def test_atomic_directory_refuses_a_file_target(tmp_path):
     with pytest.raises(InputError, match="output directory"):
         with atomic_directory(tmp_path / "f"):
             pass
+
+
+def test_atomic_files_into_keeps_other_files_and_drops_stale_owned_ones(tmp_path):
+    from metamoran.io.atomic import atomic_files_into
+
+    out = tmp_path / "out"
+    out.mkdir()
+    (out / "capture.json").write_text("input")  # not this writer's: kept
+    (out / "result.json").write_text("old")
+    (out / "figure.png").write_text("old figure")  # owned, not written again: removed
+    with atomic_files_into(out, owned_names=("result.json", "figure.png"),
+                           last_names=("result.json",)) as tmp:
+        (tmp / "result.json").write_text("new")
+        (tmp / "sub").mkdir()
+        (tmp / "sub" / "extra.txt").write_text("x")
+    assert (out / "capture.json").read_text() == "input"
+    assert (out / "result.json").read_text() == "new"
+    assert (out / "sub" / "extra.txt").read_text() == "x"
+    assert not (out / "figure.png").exists()
+    assert [p.name for p in tmp_path.iterdir()] == ["out"]  # no temporary folder left
+
+
+def test_atomic_files_into_exception_leaves_the_folder_as_it_was(tmp_path):
+    from metamoran.io.atomic import atomic_files_into
+
+    out = tmp_path / "out"
+    out.mkdir()
+    (out / "result.json").write_text("old")
+    with pytest.raises(RuntimeError), atomic_files_into(out, owned_names=("result.json",)) \
+            as tmp:
+        (tmp / "result.json").write_text("half")
+        raise RuntimeError("interrupted")
+    assert (out / "result.json").read_text() == "old"
+    assert [p.name for p in tmp_path.iterdir()] == ["out"]
+
+
+def test_output_directory_under_a_file_is_an_input_error(tmp_path):
+    from metamoran.io.atomic import check_output_directory
+
+    (tmp_path / "afile").write_text("x")
+    with pytest.raises(InputError, match="afile is a file"):
+        check_output_directory(tmp_path / "afile" / "sub" / "out")
+    with pytest.raises(InputError, match="found a file"):
+        check_output_directory(tmp_path / "afile")
+    with pytest.raises(InputError, match="afile is a file"), \
+            atomic_directory(tmp_path / "afile" / "sub"):
+        pass
+    assert check_output_directory(".") == Path.cwd()

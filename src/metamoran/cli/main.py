@@ -8,7 +8,9 @@ never with a traceback.
 
 from __future__ import annotations
 
+import signal
 import sys
+import threading
 
 import click
 
@@ -43,7 +45,12 @@ _register()
 
 
 def main(argv: list[str] | None = None) -> int:
-    """Entry point: run the CLI, turning bad input into a one-line error."""
+    """Entry point: run the CLI, turning bad input into a one-line error.
+
+    SIGTERM is turned into an exit like Ctrl-C's, so that temporary outputs are removed
+    on the way out (:mod:`metamoran.io.atomic`); the previous handler is restored after.
+    """
+    previous = _exit_on_sigterm()
     try:
         cli.main(args=argv, prog_name="metamoran", standalone_mode=False)
     except InputError as exc:
@@ -52,15 +59,35 @@ def main(argv: list[str] | None = None) -> int:
     except click.exceptions.Abort:
         click.echo("metamoran: aborted", err=True)
         return 130
+    except click.UsageError as exc:  # one line, not click's usage block
+        command = exc.ctx.command_path if exc.ctx is not None else "metamoran"
+        click.echo(f"metamoran: error: {exc.format_message()} (see {command} --help)",
+                   err=True)
+        return exc.exit_code
     except click.ClickException as exc:
         exc.show()
         return exc.exit_code
     except click.exceptions.Exit as exc:
         return exc.exit_code
-    except (FileNotFoundError, IsADirectoryError, PermissionError) as exc:
-        click.echo(f"metamoran: error: {exc.filename}: {exc.strerror}", err=True)
+    except OSError as exc:  # the file system refused: a missing, unwritable, full path
+        where = exc.filename if exc.filename is not None else "metamoran"
+        click.echo(f"metamoran: error: {where}: {exc.strerror or exc}", err=True)
         return 2
+    finally:
+        if previous is not None:
+            signal.signal(signal.SIGTERM, previous)
     return 0
+
+
+def _terminated(signum: int, frame) -> None:
+    raise SystemExit(128 + signum)
+
+
+def _exit_on_sigterm():
+    """Install :func:`_terminated` for SIGTERM (main thread only); the old handler."""
+    if threading.current_thread() is not threading.main_thread():
+        return None
+    return signal.signal(signal.SIGTERM, _terminated)
 
 
 if __name__ == "__main__":

@@ -10,7 +10,8 @@ import click
 @click.command("run")
 @click.argument("capture", type=click.Path(exists=True, file_okay=False, path_type=Path))
 @click.option("--out", "out_dir", required=True, type=click.Path(path_type=Path),
-              help="Output directory (result.json and figures), written atomically.")
+              help="Output directory: result.json and the figures are written under "
+                   "temporary names and renamed in; other files in it are kept.")
 @click.option("--objects", "object_ids", default=None,
               help="Comma-separated instance ids to range (default: every car, person "
                    "and stop sign; each is ranged as if alone, the others being clutter "
@@ -43,11 +44,11 @@ def command(capture: Path, out_dir: Path, object_ids: str | None, coherent: bool
     Progress goes to stderr; the result follows CAPTURE_FORMAT.md ("Result file").
     """
     from ..errors import InputError
-    from ..fusion.figures import write_figures
+    from ..fusion.figures import FIGURE_NAMES, write_figures
     from ..fusion.pipeline import PipelineOptions, run_pipeline
     from ..fusion.result import write_result
     from ..fusion.weak import load_bounds
-    from ..io.atomic import atomic_directory
+    from ..io.atomic import atomic_files_into, check_output_directory
     from ..io.capture import load_capture
 
     def progress(message: str) -> None:
@@ -60,6 +61,7 @@ def command(capture: Path, out_dir: Path, object_ids: str | None, coherent: bool
         except ValueError:
             raise InputError(None, "--objects", expected="comma-separated integers",
                              found=object_ids) from None
+    check_output_directory(out_dir)  # before the work, not after it
     loaded = load_capture(capture)
     if loaded.segmentation is None and segmenter_dir is not None:
         from ..vision.capture import segment_capture
@@ -75,6 +77,7 @@ def command(capture: Path, out_dir: Path, object_ids: str | None, coherent: bool
         progress("estimating monocular depth")
         estimate_capture_depth(capture, load_depth_estimator(depth_dir))
         loaded = load_capture(capture)
+    _check_object_ids(ids, loaded)
     options = PipelineOptions(
         object_ids=ids, coherent=coherent, cancel_clutter=not no_clutter,
         use_weak_bounds=not no_weak_bounds,
@@ -84,7 +87,8 @@ def command(capture: Path, out_dir: Path, object_ids: str | None, coherent: bool
     result = run_pipeline(loaded, options=options, progress=progress)
     if result.mode == "radar_only":
         progress(f"radar-only mode: {result.diagnostics.get('radar_only_reason')}")
-    with atomic_directory(out_dir) as tmp:
+    with atomic_files_into(out_dir, owned_names=("result.json", *FIGURE_NAMES),
+                           last_names=("result.json",)) as tmp:
         write_result(tmp / "result.json", result)
         if not no_figures:
             progress("figures")
@@ -93,3 +97,17 @@ def command(capture: Path, out_dir: Path, object_ids: str | None, coherent: bool
         depth = f"{obj.depth_m:.2f} m" if obj.depth_m is not None else "-"
         click.echo(f"{obj.id} {obj.label}: {obj.status} {depth}")
     click.echo(f"{out_dir / 'result.json'} ({result.timing_s.get('total', 0):.1f} s)")
+
+
+def _check_object_ids(ids: tuple[int, ...] | None, capture) -> None:
+    """``--objects`` must name instances of the capture's segmentation."""
+    from ..errors import InputError
+
+    if ids is None or capture.segmentation is None:
+        return
+    known = sorted(int(inst.id) for inst in capture.segmentation.instances)
+    unknown = [i for i in ids if i not in known]
+    if unknown:
+        raise InputError(None, "--objects", expected=f"instance ids of the segmentation "
+                         f"({', '.join(map(str, known)) or 'none'})",
+                         found=", ".join(map(str, unknown)))

@@ -17,7 +17,10 @@ import numpy as np
 from ..types import Capture
 from .result import PipelineResult
 
-__all__ = ["write_figures"]
+__all__ = ["write_figures", "FIGURE_NAMES"]
+
+FIGURE_NAMES = ("heatmap.png", "matched_filter.png", "depth_image.png", "labels.png")
+"""Every figure :func:`write_figures` may write (each only when it has content)."""
 
 
 def write_figures(out_dir: str | Path, capture: Capture, result: PipelineResult) -> list[Path]:
@@ -26,17 +29,18 @@ def write_figures(out_dir: str | Path, capture: Capture, result: PipelineResult)
 
     matplotlib.use("Agg")
     out_dir = Path(out_dir)
+    heatmap_png, matched_filter_png, depth_image_png, labels_png = FIGURE_NAMES
     written = []
     if "heatmap_before" in result.diagnostics:
-        written.append(_heatmaps(out_dir / "heatmap.png", result))
+        written.append(_heatmaps(out_dir / heatmap_png, result))
     ranged = [o for o in result.objects if "matched_filter" in o.diagnostics]
     if ranged:
-        written.append(_matched_filters(out_dir / "matched_filter.png", capture, ranged))
+        written.append(_matched_filters(out_dir / matched_filter_png, capture, ranged))
     imaged = [o for o in result.objects if o.status == "ok"]
     if imaged:
-        written.append(_depth_images(out_dir / "depth_image.png", capture, imaged))
+        written.append(_depth_images(out_dir / depth_image_png, capture, imaged))
     if capture.image is not None and capture.segmentation is not None:
-        written.append(_labels(out_dir / "labels.png", capture, result))
+        written.append(_labels(out_dir / labels_png, capture, result))
     return written
 
 
@@ -132,7 +136,11 @@ def _depth_images(path: Path, capture: Capture, objects) -> Path:
         ax.set_title(f"{obj.label} {obj.id}: depth image (top view)", fontsize=9)
         ax.set_xlabel("x (m)")
         ax.set_ylabel("y (m)")
-        ax.legend(fontsize=7)
+        if ax.get_legend_handles_labels()[0]:  # nothing to label: no empty legend
+            ax.legend(fontsize=7)
+        else:
+            ax.text(0.5, 0.5, "no depth-image points", ha="center", va="center",
+                    transform=ax.transAxes, fontsize=8)
         ax.set_aspect("equal", adjustable="datalim")
     fig.tight_layout()
     fig.savefig(path, dpi=90)

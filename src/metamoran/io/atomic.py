@@ -35,6 +35,8 @@ __all__ = [
     "atomic_write_json",
     "atomic_save_npy",
     "atomic_directory",
+    "atomic_files_into",
+    "check_output_directory",
 ]
 
 
@@ -138,7 +140,8 @@ def atomic_directory(final_dir: str | PathLike) -> Iterator[Path]:
     Raises
     ------
     InputError
-        If ``final_dir`` exists and is not a directory.
+        As :func:`check_output_directory` (``final_dir`` or an ancestor is a file, or
+        the location is not writable).
 
     Notes
     -----
@@ -149,10 +152,7 @@ def atomic_directory(final_dir: str | PathLike) -> Iterator[Path]:
     it never holds a partial result.) On an exception inside the block the temporary
     directory is removed and ``final_dir`` is left as it was.
     """
-    final = Path(final_dir)
-    if final.exists() and not final.is_dir():
-        raise InputError(final, "output directory", expected="a directory or absent",
-                         found="a file")
+    final = check_output_directory(final_dir)
     final.parent.mkdir(parents=True, exist_ok=True)
     tmp = Path(tempfile.mkdtemp(dir=final.parent, prefix=f".{final.name}.", suffix=".tmp"))
     try:
@@ -178,3 +178,103 @@ def _swap_into_place(new_dir: Path, final: Path) -> None:
         os.rename(backup, final)
         raise
     shutil.rmtree(backup, ignore_errors=True)
+
+
+def check_output_directory(path: str | PathLike) -> Path:
+    """Check that ``path`` can be an output folder, before any work is done.
+
+    Parameters
+    ----------
+    path : path-like
+        The folder to write into (created with its parents when absent).
+
+    Returns
+    -------
+    Path
+        ``path`` made absolute (``.`` becomes the current folder's own name).
+
+    Raises
+    ------
+    InputError
+        If ``path`` or one of its ancestors exists and is not a folder, or the nearest
+        existing ancestor cannot be written.
+    """
+    final = Path(os.path.abspath(path))
+    if final.exists() and not final.is_dir():
+        raise InputError(final, "output directory", expected="a directory or absent",
+                         found="a file")
+    ancestor = final
+    while not ancestor.exists():
+        ancestor = ancestor.parent
+    if not ancestor.is_dir():
+        raise InputError(final, "output directory", expected="a path through folders",
+                         found=f"{ancestor} is a file")
+    if not os.access(ancestor, os.W_OK | os.X_OK):
+        raise InputError(final, "output directory", expected="a writable location",
+                         found=f"{ancestor} is not writable")
+    return final
+
+
+@contextmanager
+def atomic_files_into(final_dir: str | PathLike, *, owned_names: tuple[str, ...] = (),
+                      last_names: tuple[str, ...] = ()) -> Iterator[Path]:
+    """Write files under a temporary folder, then rename each into ``final_dir``.
+
+    Unlike :func:`atomic_directory`, the folder itself is not replaced: files in it that
+    this block does not write stay (a capture, another run's outputs, the user's own
+    files).
+
+    Parameters
+    ----------
+    final_dir : path-like
+        The folder to write into; created (with its parents) when absent.
+    owned_names : tuple of str, optional
+        File names this writer owns in ``final_dir``: those left over from an earlier
+        run and not written this time are removed, so the folder never mixes two runs'
+        outputs (e.g. the figures of a run made without ``--no-figures``).
+    last_names : tuple of str, optional
+        Written after all the others (a result file whose presence says the rest is
+        complete).
+
+    Yields
+    ------
+    Path
+        A fresh empty folder beside ``final_dir`` (on its file system) to write into.
+
+    Raises
+    ------
+    InputError
+        As :func:`check_output_directory`.
+
+    Notes
+    -----
+    Each file's rename is atomic (POSIX ``rename(2)`` on one file system); the set of
+    files is not, but ``last_names`` go last. On an exception inside the block the
+    temporary folder is removed and ``final_dir`` is left as it was.
+    """
+    final = check_output_directory(final_dir)
+    final.parent.mkdir(parents=True, exist_ok=True)
+    tmp = Path(tempfile.mkdtemp(dir=final.parent, prefix=f".{final.name}.", suffix=".tmp"))
+    try:
+        os.chmod(tmp, 0o777 & ~_umask())
+        yield tmp
+        _move_files_into(tmp, final, owned_names=owned_names, last_names=last_names)
+    finally:
+        shutil.rmtree(tmp, ignore_errors=True)
+
+
+def _move_files_into(source: Path, final: Path, *, owned_names: tuple[str, ...],
+                     last_names: tuple[str, ...]) -> None:
+    """Rename every file under ``source`` to the same relative path under ``final``."""
+    files = sorted((p for p in source.rglob("*") if p.is_file()),
+                   key=lambda p: (p.name in last_names, str(p)))
+    written = {p.relative_to(source).as_posix() for p in files}
+    final.mkdir(exist_ok=True)
+    for name in owned_names:
+        stale = final / name
+        if name not in written and stale.is_file():
+            stale.unlink()
+    for path in files:
+        target = final / path.relative_to(source)
+        target.parent.mkdir(parents=True, exist_ok=True)
+        os.replace(path, target)
