@@ -58,3 +58,26 @@ def test_eval_rejects_unknown_suite_and_empty_captures(tmp_path, capsys):
     assert main(["eval", "--suite", "nope", "--out", str(tmp_path / "o")]) != 0
     assert main(["eval", "--captures", str(tmp_path), "--out", str(tmp_path / "o")]) == 2
     assert "capture.json" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("text, what", [("{\"suite\": ", "JSON (expected valid JSON"),
+                                        ("{\"suite\": \"x\"}", "keys (expected suite"),
+                                        ("{\"suite\": \"x\", \"limit\": null, \"version\": "
+                                         "\"v\", \"outcomes\": [3]}", "outcomes[0]")])
+def test_eval_report_only_on_a_broken_outcomes_file_is_a_one_line_error(tmp_path, capsys,
+                                                                        text, what):
+    (tmp_path / "outcomes.json").write_text(text)
+    assert main(["eval", "--out", str(tmp_path), "--report-only", "--no-figures"]) == 2
+    err = capsys.readouterr().err.strip()
+    assert "\n" not in err and "outcomes.json" in err and what in err
+
+
+def test_eval_exits_non_zero_when_no_capture_could_be_scored(tmp_path, fixed_version, capsys):
+    broken = tmp_path / "caps" / "one"
+    broken.mkdir(parents=True)
+    (broken / "capture.json").write_text("{not json")
+    out = tmp_path / "o"
+    assert main(["eval", "--captures", str(tmp_path / "caps"), "--out", str(out),
+                 "--workers", "1", "--quiet", "--no-figures"]) == 1
+    assert "no scene could be scored" in capsys.readouterr().err
+    assert json.loads((out / "results.json").read_text())["n_failed"] == 1

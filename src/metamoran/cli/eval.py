@@ -60,7 +60,7 @@ def command(suite: str, out_dir: Path, limit: int | None, workers: int | None,
         from ..errors import InputError
 
         if outcomes_path.exists():
-            saved = json.loads(outcomes_path.read_text())
+            saved = _saved_outcomes(outcomes_path)
         else:  # an interrupted run: report what its workers cached
             saved = _saved_from_cache(out_dir / "cache", limit)
             if not saved["outcomes"]:
@@ -104,6 +104,41 @@ def command(suite: str, out_dir: Path, limit: int | None, workers: int | None,
                f"(n={dm['n']}), imaging error median {_fmt(im['median'])} m "
                f"(n={im['n']})")
     click.echo(f"wrote {paths['results']} and {paths['report']}")
+    if doc["n_scenes"] and not doc["n_ok"]:
+        raise click.ClickException(f"no scene could be scored (the {doc['n_failed']} "
+                                   f"failures are listed in {paths['results']})")
+
+
+_OUTCOME_KEYS = ("spec", "ok", "result", "error", "cached")
+"""Keys of each entry of ``outcomes.json``'s ``outcomes`` (written by ``eval``)."""
+
+
+def _saved_outcomes(path: Path) -> dict:
+    """``outcomes.json`` of an earlier run, checked: ``suite``, ``limit``, ``version``
+    and ``outcomes`` (a list of objects with :data:`_OUTCOME_KEYS`)."""
+    from ..errors import InputError
+
+    try:
+        saved = json.loads(path.read_text())
+    except (UnicodeDecodeError, json.JSONDecodeError) as exc:
+        raise InputError(path, "JSON", expected="valid JSON", found=str(exc)) from None
+    if not isinstance(saved, dict):
+        raise InputError(path, "outcomes file", expected="an object",
+                         found=type(saved).__name__)
+    missing = [k for k in ("suite", "limit", "version", "outcomes") if k not in saved]
+    if missing:
+        raise InputError(path, "keys", expected="suite, limit, version, outcomes",
+                         found=f"{', '.join(missing)} missing")
+    entries = saved["outcomes"]
+    if not isinstance(entries, list):
+        raise InputError(path, "outcomes", expected="a list", found=type(entries).__name__)
+    for i, entry in enumerate(entries):
+        if not isinstance(entry, dict) or any(k not in entry for k in _OUTCOME_KEYS):
+            raise InputError(path, f"outcomes[{i}]",
+                             expected=f"an object with {', '.join(_OUTCOME_KEYS)}",
+                             found=entry if not isinstance(entry, dict) else
+                             f"keys {', '.join(sorted(entry))}")
+    return saved
 
 
 def _saved_from_cache(cache_dir: Path, limit: int | None) -> dict:
