@@ -115,3 +115,35 @@ def test_a_note_says_when_monocular_depth_is_beyond_the_configuration(car_scene)
                                mono_scale=2.4, seed=11), config=CONFIG)
     (note,) = beyond_notes(far)
     assert f"{CONFIG.if_passband_range_m:.1f} m" in note
+
+
+def test_a_mask_without_monocular_depth_is_searched_over_the_whole_range(car_scene):
+    import dataclasses
+
+    (inst,) = [i for i in car_scene.segmentation.instances if i.id == 1]
+    depth = car_scene.mono_depth_m.copy()
+    depth[inst.mask] = np.nan  # "NaN where unknown" on the whole object
+    capture = dataclasses.replace(car_scene, mono_depth_m=depth)
+    options = PipelineOptions(use_weak_bounds=False, object_ids=(1,))
+    (obj,) = run_pipeline(capture, options=options).objects
+    assert obj.monocular_depth_m is None  # not the contour's made-up fallback depth
+    assert any(n.startswith("no monocular depth on the mask") for n in obj.notes)
+    (known,) = run_pipeline(car_scene, options=options).objects
+    assert known.monocular_depth_m is not None and not any(
+        n.startswith("no monocular depth") for n in known.notes)
+
+
+def test_a_wanted_instance_with_an_empty_mask_is_reported_not_found(car_scene):
+    import dataclasses
+
+    from metamoran.types import Instance
+
+    empty = Instance(77, "person", 0.9, np.zeros_like(car_scene.segmentation.instances[0].mask))
+    segmentation = dataclasses.replace(
+        car_scene.segmentation, instances=car_scene.segmentation.instances + (empty,))
+    capture = dataclasses.replace(car_scene, segmentation=segmentation)
+    objects = run_pipeline(capture, options=PipelineOptions(
+        use_weak_bounds=False, object_ids=(1, 77))).objects
+    assert [o.id for o in objects] == [1, 77]
+    assert objects[1].status == "not_found" and objects[1].depth_m is None
+    assert objects[1].notes == ["empty mask: the segmentation gives it no pixel"]

@@ -50,6 +50,9 @@ class Contour:
         The robust "closest depth" of the contour (a low percentile of inlier ranges).
     offsets_m : ndarray, shape (P,)
         Range of each point minus the reference, clipped to the class extent.
+    monocular_known : bool
+        False when the mask holds no finite monocular depth: the points are then at the
+        fallback depth, a flat contour that says nothing about the object's depth.
     """
 
     points_m: np.ndarray
@@ -58,6 +61,7 @@ class Contour:
     inlier: np.ndarray
     reference_range_m: float
     offsets_m: np.ndarray
+    monocular_known: bool = True
 
     @property
     def range_m(self) -> np.ndarray:
@@ -157,7 +161,8 @@ def extract_contour(
         single bad pixels; a vertical face fills many rows at the same range, so the
         10th percentile sits on it).
     fallback_depth_m : float, optional
-        Depth for columns without any finite monocular depth.
+        Depth for columns without any finite monocular depth (and for every column when
+        the mask has none: then ``monocular_known`` is False).
 
     Returns
     -------
@@ -199,7 +204,8 @@ def extract_contour(
     if cols_arr.size > 4 * max_points:
         pick = np.round(np.linspace(0, cols_arr.size - 1, 4 * max_points)).astype(int)
         cols_arr, rows_arr, depths = cols_arr[pick], rows_arr[pick], depths[pick]
-    if np.all(~np.isfinite(depths)):
+    monocular_known = bool(np.any(np.isfinite(depths)))
+    if not monocular_known:
         depths[:] = fallback_depth_m
     depths[~np.isfinite(depths)] = np.nanmedian(depths)
     points = pixels_to_radar_points(
@@ -216,7 +222,7 @@ def extract_contour(
         offsets = np.zeros_like(offsets)
     keep = _thin(points, ranges, azimuth_step_rad, max_points)
     return Contour(points[keep], cols_arr[keep], rows_arr[keep], inlier[keep], reference,
-                   offsets[keep])
+                   offsets[keep], monocular_known=monocular_known)
 
 
 def _elevation_zero_columns(core, depth_m, camera, extrinsics, *, band_rows: int,

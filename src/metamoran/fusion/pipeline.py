@@ -203,6 +203,7 @@ def run_pipeline(
         with timer.stage("objects"):
             objects.append(_range_object(capture, target, spans, clean.residual, channels,
                                          raw_plain, bounds, confidence, options))
+    objects += _empty_mask_results(capture, options)
     with timer.stage("moving"):
         moving = _moving(capture, cube, objects)
     timer.timing["total"] = time.perf_counter() - start
@@ -295,17 +296,25 @@ def _camera_failure(capture: Capture) -> str | None:
     return reason or "segmentation holds no object of interest"
 
 
+def _wanted_instances(capture: Capture, options: PipelineOptions) -> list:
+    """The instances to range: those of ``object_ids``, else every object of interest."""
+    if options.object_ids is not None:
+        return [i for i in capture.segmentation.instances if i.id in options.object_ids]
+    return [i for i in capture.segmentation.instances if i.label in OBJECT_LABELS]
+
+
+def _empty_mask_results(capture: Capture, options: PipelineOptions) -> list[ObjectResult]:
+    """A wanted instance whose mask has no pixel cannot be ranged; it is reported
+    ``not_found`` (a requested object always appears in the result)."""
+    return [ObjectResult(inst.id, inst.label, "not_found",
+                         notes=["empty mask: the segmentation gives it no pixel"])
+            for inst in _wanted_instances(capture, options) if not np.any(inst.mask)]
+
+
 def _targets(capture: Capture, options: PipelineOptions) -> list[_Target]:
-    wanted = []
-    for inst in capture.segmentation.instances:
-        if options.object_ids is not None:
-            if inst.id in options.object_ids:
-                wanted.append(inst)
-        elif inst.label in OBJECT_LABELS:
-            wanted.append(inst)
     fov_rad = np.radians(options.fov_deg)
     targets = []
-    for inst in wanted:
+    for inst in _wanted_instances(capture, options):
         if not np.any(inst.mask):
             continue
         span = angular_span(inst.mask, capture.mono_depth_m, capture.camera, capture.extrinsics)
@@ -410,8 +419,11 @@ def _range_object(
         return result
     config, spacing = capture.config, capture.array.element_spacing_m
     contour = target.contour
-    result.monocular_depth_m = monocular_depth(contour)
-    if result.monocular_depth_m > config.if_passband_range_m:
+    result.monocular_depth_m = monocular_depth(contour) if contour.monocular_known else None
+    if result.monocular_depth_m is None:
+        result.notes.append("no monocular depth on the mask (NaN): the depth is searched "
+                            "over the whole range, against a flat contour")
+    elif result.monocular_depth_m > config.if_passband_range_m:
         result.notes.append(
             f"monocular depth {result.monocular_depth_m:.1f} m is beyond the "
             f"{config.if_passband_range_m:.1f} m this configuration ranges (IF pass band): "
@@ -703,11 +715,12 @@ def _search_grid(config, contour: Contour, options: PipelineOptions, *,
     ``span_bounds`` (``(floor, ceiling)`` from :func:`span_depth_bounds_m`) raises the
     near end to the floor and extends the far end to a finite ceiling. The whole range
     is searched when the window is narrower than four range cells (the monocular depth
-    then says: beyond the radar's range).
+    then says: beyond the radar's range), and without a monocular window where the mask
+    has no monocular depth.
     """
     full_low, full_high = options.min_depth_m, options.max_depth_m or 0.98 * config.max_range_m
     low, high = full_low, full_high
-    if options.mono_window is not None:
+    if options.mono_window is not None and contour.monocular_known:
         reference = contour.reference_range_m
         low = max(low, options.mono_window[0] * reference)
         high = min(high, options.mono_window[1] * reference)
