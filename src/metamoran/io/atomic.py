@@ -152,16 +152,23 @@ def atomic_directory(final_dir: str | PathLike) -> Iterator[Path]:
     it never holds a partial result.) On an exception inside the block the temporary
     directory is removed and ``final_dir`` is left as it was.
     """
-    final = check_output_directory(final_dir)
-    final.parent.mkdir(parents=True, exist_ok=True)
-    tmp = Path(tempfile.mkdtemp(dir=final.parent, prefix=f".{final.name}.", suffix=".tmp"))
+    final, tmp = _folder_beside(final_dir)
     try:
-        os.chmod(tmp, 0o777 & ~_umask())
         yield tmp
         _swap_into_place(tmp, final)
     except BaseException:
         shutil.rmtree(tmp, ignore_errors=True)
         raise
+
+
+def _folder_beside(final_dir: str | PathLike) -> tuple[Path, Path]:
+    """``final_dir`` checked and made absolute, and a fresh hidden temporary folder
+    beside it (same file system) with a plain ``mkdir``'s permissions."""
+    final = check_output_directory(final_dir)
+    final.parent.mkdir(parents=True, exist_ok=True)
+    tmp = Path(tempfile.mkdtemp(dir=final.parent, prefix=f".{final.name}.", suffix=".tmp"))
+    os.chmod(tmp, 0o777 & ~_umask())
+    return final, tmp
 
 
 def _swap_into_place(new_dir: Path, final: Path) -> None:
@@ -252,11 +259,8 @@ def atomic_files_into(final_dir: str | PathLike, *, owned_names: tuple[str, ...]
     files is not, but ``last_names`` go last. On an exception inside the block the
     temporary folder is removed and ``final_dir`` is left as it was.
     """
-    final = check_output_directory(final_dir)
-    final.parent.mkdir(parents=True, exist_ok=True)
-    tmp = Path(tempfile.mkdtemp(dir=final.parent, prefix=f".{final.name}.", suffix=".tmp"))
+    final, tmp = _folder_beside(final_dir)
     try:
-        os.chmod(tmp, 0o777 & ~_umask())
         yield tmp
         _move_files_into(tmp, final, owned_names=owned_names, last_names=last_names)
     finally:
