@@ -29,7 +29,7 @@ from ..errors import InputError
 from ..radar.array import AntennaArray, mmwcas_array
 from ..radar.config import RadarConfig
 from ..types import CameraModel, Capture, Extrinsics, ObjectTruth
-from .json_fields import check_rotation, read_json
+from .json_fields import check_rotation, describe_json_value, read_json, short_json
 from .mmwcas import open_mmwcas
 from .segmentation import read_segmentation
 
@@ -85,17 +85,6 @@ def _json_location(parts) -> str:
     return text or "document"
 
 
-def _short(value: object) -> str:
-    text = json.dumps(value) if not isinstance(value, str) else repr(value)
-    return text if len(text) <= 60 else text[:57] + "..."
-
-
-def _json_type(value: object) -> str:
-    names = {bool: "boolean", int: "integer", float: "number", str: "string",
-             list: "array", dict: "object", type(None): "null"}
-    return names.get(type(value), type(value).__name__)
-
-
 def _schema_error(error: jsonschema.ValidationError, path) -> InputError:
     where = _json_location(error.absolute_path)
     kind, rule, value = error.validator, error.validator_value, error.instance
@@ -106,17 +95,17 @@ def _schema_error(error: jsonschema.ValidationError, path) -> InputError:
     if kind == "type":
         expected = " or ".join(rule) if isinstance(rule, list) else rule
         return InputError(path, where, expected=expected,
-                          found=f"{_json_type(value)} {_short(value)}")
+                          found=describe_json_value(value))
     if kind in ("minItems", "maxItems"):
         return InputError(path, where, expected=f"{'>=' if kind == 'minItems' else '<='} "
                           f"{rule} items", found=f"{len(value)} items")
     if kind in ("const", "enum"):
-        return InputError(path, where, expected=_short(rule), found=_short(value))
+        return InputError(path, where, expected=short_json(rule), found=short_json(value))
     if kind in ("minimum", "exclusiveMinimum", "maximum", "exclusiveMaximum"):
         sign = {"minimum": ">=", "exclusiveMinimum": ">", "maximum": "<=",
                 "exclusiveMaximum": "<"}[kind]
-        return InputError(path, where, expected=f"{sign} {rule}", found=_short(value))
-    return InputError(path, where, expected=f"{kind} {_short(rule)}", found=_short(value))
+        return InputError(path, where, expected=f"{sign} {rule}", found=short_json(value))
+    return InputError(path, where, expected=f"{kind} {short_json(rule)}", found=short_json(value))
 
 
 # --- adc.npy frames --------------------------------------------------------------------

@@ -29,6 +29,9 @@ __all__ = [
     "read_json",
     "read_json_object",
     "is_finite_number",
+    "json_type_name",
+    "short_json",
+    "describe_json_value",
     "float_array",
     "check_rotation",
 ]
@@ -70,6 +73,33 @@ def read_json_object(path: str | PathLike, what: str) -> dict:
 def is_finite_number(value: object) -> bool:
     """True for a finite JSON number (``int`` or ``float``, not ``bool``)."""
     return isinstance(value, int | float) and not isinstance(value, bool) and math.isfinite(value)
+
+
+_JSON_TYPE_NAMES = {bool: "boolean", int: "integer", float: "number", str: "string",
+                   list: "array", dict: "object", type(None): "null"}
+
+SHORT_JSON_CHARS = 60
+"""Longest JSON text :func:`short_json` shows before cutting it with ``...`` (characters;
+keeps an error message on one readable line)."""
+
+
+def json_type_name(value: object) -> str:
+    """The JSON type of a parsed value: ``string``, ``integer``, ``number``, ``array``...."""
+    return _JSON_TYPE_NAMES.get(type(value), type(value).__name__)
+
+
+def short_json(value: object) -> str:
+    """``value`` as it reads in the file (strings quoted), cut to :data:`SHORT_JSON_CHARS`."""
+    try:
+        text = repr(value) if isinstance(value, str) else json.dumps(value)
+    except (TypeError, ValueError):
+        text = repr(value)
+    return text if len(text) <= SHORT_JSON_CHARS else text[:SHORT_JSON_CHARS - 3] + "..."
+
+
+def describe_json_value(value: object) -> str:
+    """Type and value of a parsed JSON value for a ``found`` text: ``string '1224'``."""
+    return f"{json_type_name(value)} {short_json(value)}"
 
 
 def float_array(doc: dict, path: Path | None, key: str, shape: tuple | None) -> np.ndarray:
