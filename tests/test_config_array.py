@@ -98,7 +98,9 @@ def test_read_mmwave_json_missing_field_names_file(tmp_path):
     del doc["mmWaveDevices"][0]["rfConfig"]["rlProfiles"][0]["rlProfileCfg_t"]["numAdcSamples"]
     path = tmp_path / "b.mmwave.json"
     path.write_text(json.dumps(doc))
-    with pytest.raises(InputError, match=r"b\.mmwave\.json: rlProfileCfg_t\.numAdcSamples"):
+    with pytest.raises(InputError, match=r"b\.mmwave\.json: mmWaveDevices\[0\]\.rfConfig\."
+                                         r"rlProfiles\[0\]\.rlProfileCfg_t\.numAdcSamples "
+                                         r"\(expected present, found missing\)"):
         read_mmwave_json(path)
 
 

@@ -38,7 +38,12 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import InputError
-from ..radar.config import RadarConfig, read_mmwave_json
+from ..radar.config import (  # the per-chip counts are defined beside the JSON reader
+    MMWCAS_RX_PER_CHIP,
+    MMWCAS_TX_PER_CHIP,
+    RadarConfig,
+    read_mmwave_json,
+)
 from .atomic import atomic_open, atomic_write_json
 
 __all__ = [
@@ -60,12 +65,6 @@ __all__ = [
 
 CHIP_NAMES = ("master", "slave1", "slave2", "slave3")
 """File-name prefixes of the four AWR2243 chips, in RX order (REFERENCE.md §1)."""
-
-MMWCAS_RX_PER_CHIP = 4
-"""Receivers per AWR2243 chip (dev1 = master RX1-4, ...; REFERENCE.md §1)."""
-
-MMWCAS_TX_PER_CHIP = 3
-"""Transmitters per AWR2243 chip (TX index ``3 * chip + bit``; REFERENCE.md §1)."""
 
 DEFAULT_MAX_FILE_BYTES = 2**31
 """Data-file rollover size of the TDA2 capture card, 2 GB (REFERENCE.md §1)."""

@@ -1,0 +1,100 @@
+"""Bad input found by the input audit (/tmp/audit/REPORT.md): one test per fix.
+
+Each test builds a small valid capture or file, breaks one thing, and checks the one-line
+:class:`~metamoran.errors.InputError` (file, what, expected vs found) or the corrected
+behaviour.
+"""
+
+import json
+
+import numpy as np
+import pytest
+
+from metamoran.errors import InputError
+from metamoran.io.mmwcas import write_mmwcas
+from metamoran.radar.config import PRESETS, read_mmwave_json
+
+# 12 TX in a scrambled order, so that a wrong TX mapping shows.
+SMALL = PRESETS["ti-default"].with_(
+    n_samples=8, n_loops=3, tx_order=(11, 3, 7, 0, 9, 1, 5, 10, 2, 8, 4, 6), n_frames=2
+)
+
+
+@pytest.fixture
+def mmwave_json(tmp_path):
+    """The ``*.mmwave.json`` of a written MMWCAS folder (4 devices, ids 0-3 in order)."""
+    folder = write_mmwcas(tmp_path / "radar", np.zeros((2, 3, 12, 16, 8), np.complex64), SMALL)
+    return folder / "radar.mmwave.json"
+
+
+def _edit(path, edit):
+    doc = json.loads(path.read_text())
+    edit(doc)
+    path.write_text(json.dumps(doc))
+
+
+def _device(doc, index):
+    return doc["mmWaveDevices"][index]["rfConfig"]
+
+
+# --- F3: fields of *.mmwave.json parsed without checks -------------------------------------
+
+
+def _chirp0_of_device3(doc):
+    return _device(doc, 3)["rlChirps"][0]["rlChirpCfg_t"]
+
+
+@pytest.mark.parametrize(("edit", "message"), [
+    (lambda d: _chirp0_of_device3(d).update(txEnable="0xZZ"),
+     r"radar\.mmwave\.json: mmWaveDevices\[3\]\.rfConfig\.rlChirps\[0\]\.rlChirpCfg_t\."
+     r"txEnable \(expected hex mask such as '0x7', found string '0xZZ'\)"),
+    (lambda d: _chirp0_of_device3(d).update(chirpStartIdx="first"),
+     r"radar\.mmwave\.json: mmWaveDevices\[3\]\.rfConfig\.rlChirps\[0\]\.rlChirpCfg_t\."
+     r"chirpStartIdx \(expected integer, found string 'first'\)"),
+    (lambda d: d["mmWaveDevices"].append("oops"),
+     r"radar\.mmwave\.json: mmWaveDevices\[4\] \(expected object, found string 'oops'\)"),
+], ids=["txEnable bad hex", "chirpStartIdx string", "device not an object"])
+def test_mmwave_field_of_wrong_type_names_file_and_field(mmwave_json, edit, message):
+    _edit(mmwave_json, edit)
+    with pytest.raises(InputError, match=message):
+        read_mmwave_json(mmwave_json)
+
+
+# --- F8: devices mapped by mmWaveDeviceId; devices that disagree; RX disabled ---------------
+
+
+def test_mmwave_devices_listed_in_another_order_map_tx_by_device_id(mmwave_json):
+    _edit(mmwave_json, lambda d: d.update(mmWaveDevices=d["mmWaveDevices"][::-1]))
+    assert read_mmwave_json(mmwave_json).tx_order == SMALL.tx_order
+
+
+def test_mmwave_device_ids_must_be_0_to_3_once(mmwave_json):
+    _edit(mmwave_json, lambda d: d["mmWaveDevices"][2].update(mmWaveDeviceId=1))
+    with pytest.raises(InputError, match=r"mmWaveDevices\[2\]\.mmWaveDeviceId \(expected each "
+                                         r"of 0\.\.3 once, found 1 again \(as mmWaveDevices\[1\]"):
+        read_mmwave_json(mmwave_json)
+
+
+@pytest.mark.parametrize(("block", "key", "value"), [
+    ("rlProfiles", "numAdcSamples", 256),
+    ("rlProfiles", "freqSlopeConst_MHz_usec", 70.0),
+    ("rlFrameCfg_t", "numLoops", 128),
+], ids=["samples", "slope", "loops"])
+def test_mmwave_device_profile_or_frame_differing_from_device_0(mmwave_json, block, key, value):
+    def edit(doc):
+        rf = _device(doc, 2)
+        target = rf["rlProfiles"][0]["rlProfileCfg_t"] if block == "rlProfiles" else rf[block]
+        target[key] = value
+
+    _edit(mmwave_json, edit)
+    with pytest.raises(InputError, match=rf"mmWaveDevices\[2\]\.rfConfig\..*\.{key} \(expected "
+                                         rf".* \(as mmWaveDevices\[0\]\..*found {value:g}\)"):
+        read_mmwave_json(mmwave_json)
+
+
+def test_mmwave_rx_channel_disabled(mmwave_json):
+    _edit(mmwave_json, lambda d: _device(d, 1)["rlChanCfg_t"].update(rxChannelEn="0x3"))
+    with pytest.raises(InputError, match=r"mmWaveDevices\[1\]\.rfConfig\.rlChanCfg_t\."
+                                         r"rxChannelEn \(expected 0xF \(RX5-8 enabled.*found "
+                                         r"string '0x3'\)"):
+        read_mmwave_json(mmwave_json)
