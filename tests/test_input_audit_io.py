@@ -98,3 +98,51 @@ def test_mmwave_rx_channel_disabled(mmwave_json):
                                          r"rxChannelEn \(expected 0xF \(RX5-8 enabled.*found "
                                          r"string '0x3'\)"):
         read_mmwave_json(mmwave_json)
+
+
+# --- F2: adc.npy positions without element_spacing_m ---------------------------------------
+
+
+def _adc_bundle(tmp_path, array, *, edit_config=None):
+    from metamoran.io.bundle import write_capture_bundle
+
+    frames = np.zeros((2, SMALL.n_loops, array.n_tx, array.n_rx, SMALL.n_samples), np.complex64)
+    config = SMALL.with_(tx_order=tuple(range(array.n_tx - 1, -1, -1)))
+    out = write_capture_bundle(tmp_path / "cap", config=config, frames=frames, array=array,
+                               adc_npy=True)
+    manifest = out / "capture.json"
+    doc = json.loads(manifest.read_text())
+    del doc["radar"]["config"]["element_spacing_m"]
+    if edit_config is not None:
+        edit_config(doc["radar"]["config"])
+    manifest.write_text(json.dumps(doc))
+    return out
+
+
+def test_adc_npy_cascade_positions_without_spacing_give_the_layout_grid(tmp_path):
+    from metamoran.io.capture import load_capture
+    from metamoran.radar.array import MMWCAS_ELEMENT_SPACING_M, mmwcas_array
+
+    # centre frequency 77.5 GHz, not the layout's 76.8 GHz: with lambda/2 there as the step
+    # (the old default) element 85 of the ULA lies more than half a step off its grid point
+    assert 85 * abs(0.5 * SMALL.wavelength_m / MMWCAS_ELEMENT_SPACING_M - 1) > 0.5
+    capture = load_capture(_adc_bundle(tmp_path, mmwcas_array()))
+    assert capture.array.element_spacing_m == pytest.approx(MMWCAS_ELEMENT_SPACING_M, rel=1e-12)
+    assert len(capture.array.azimuth_ula()[0]) == 86
+
+
+@pytest.mark.parametrize(("edit", "message"), [
+    (lambda c: c["tx_positions_m"][1].__setitem__(0, c["tx_positions_m"][1][0] + 0.0007),
+     r"capture\.json: radar\.config\.tx_positions_m \+ rx_positions_m \(expected virtual "
+     r"positions \(TX \+ RX\) on a regular grid, found no common step"),
+    (lambda c: c.update(element_spacing_m=0.0019389),
+     r"capture\.json: radar\.config\.element_spacing_m \(expected the grid step of the virtual "
+     r"positions \(TX \+ RX\), 0\.001951774 m, found 0\.0019389 m \(a virtual element 0\.\d\d "
+     r"steps off its grid\)\)"),
+], ids=["positions off any grid", "spacing not the positions' grid"])
+def test_adc_npy_positions_off_grid_name_capture_json(tmp_path, edit, message):
+    from metamoran.io.capture import load_capture
+    from metamoran.radar.array import mmwcas_array
+
+    with pytest.raises(InputError, match=message):
+        load_capture(_adc_bundle(tmp_path, mmwcas_array(), edit_config=edit))

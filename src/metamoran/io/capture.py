@@ -166,6 +166,112 @@ def _check_tx_order_uses_array(config: RadarConfig, n_tx: int, path: Path) -> No
                          found=list(config.tx_order))
 
 
+# --- antenna positions given in capture.json --------------------------------------------
+
+GRID_TOLERANCE_STEPS = 0.01
+"""Largest distance of a virtual element (TX + RX) from its grid point, in grid steps,
+for the positions to count as on the grid (this project's choice: 1 % of a lambda/2 step
+is a phase error of at most 2 pi x 0.005 rad, 1.8 degrees, at end-fire)."""
+
+POSITION_MERGE_TOLERANCE_M = 1e-6
+"""Virtual coordinates closer than 1 µm are one position when the grid step is inferred:
+far below any mmWave element spacing (lambda/2 = 1.95 mm at 76.8 GHz, REFERENCE.md §1)
+and above the rounding of positions written with 7 or more decimals of a metre."""
+
+MAX_GRID_SUBDIVISION = 8
+"""The grid step is looked for among the smallest gap between distinct virtual coordinates
+divided by 1 .. 8 (a layout whose closest elements are more than 8 steps apart is not
+taken for a grid; this project's choice)."""
+
+
+def _grid_coordinates_m(tx_m: np.ndarray, rx_m: np.ndarray) -> np.ndarray:
+    """The coordinates that :attr:`AntennaArray.virtual_grid_index` divides by the step:
+    virtual x from the leftmost element, and virtual z (elevation 0 is z = 0)."""
+    virtual = tx_m[:, None, :] + rx_m[None, :, :]
+    x, z = virtual[..., 0].ravel(), virtual[..., 2].ravel()
+    return np.concatenate([x - x.min(), z])
+
+
+def _off_grid_steps(coordinates_m: np.ndarray, step_m: float) -> float:
+    """Largest distance of a coordinate from a multiple of ``step_m``, in steps."""
+    ratio = coordinates_m / step_m
+    return float(np.abs(ratio - np.rint(ratio)).max())
+
+
+def _infer_grid_step_m(coordinates_m: np.ndarray) -> float | None:
+    """The step of the regular grid that virtual coordinates lie on, or None.
+
+    Parameters
+    ----------
+    coordinates_m : ndarray
+        Virtual x (from the leftmost element) and z coordinates, metres.
+
+    Returns
+    -------
+    float or None
+        The largest step ``d`` with every coordinate within :data:`GRID_TOLERANCE_STEPS`
+        of a multiple of ``d``, refined by least squares over all coordinates; None when
+        the coordinates are all one point or on no grid.
+
+    Notes
+    -----
+    Candidates are the smallest gap ``g`` between distinct coordinates (merged within
+    :data:`POSITION_MERGE_TOLERANCE_M`) divided by k = 1 .. :data:`MAX_GRID_SUBDIVISION`:
+    the grid's step divides every gap, and ``g`` itself for a gap-free ULA. For each, the
+    integer index ``n = rint(c / d)`` of every coordinate gives ``d = sum(n c) /
+    sum(n^2)``, which is then checked against the tolerance.
+    """
+    distinct = np.unique(coordinates_m)
+    distinct = distinct[np.concatenate([[True], np.diff(distinct) > POSITION_MERGE_TOLERANCE_M])]
+    if distinct.size < 2:
+        return None
+    smallest_gap_m = float(np.diff(distinct).min())
+    for k in range(1, MAX_GRID_SUBDIVISION + 1):
+        index = np.rint(coordinates_m / (smallest_gap_m / k))
+        step_m = float(np.dot(index, coordinates_m) / np.dot(index, index))
+        if _off_grid_steps(coordinates_m, step_m) <= GRID_TOLERANCE_STEPS:
+            return step_m
+    return None
+
+
+def _array_from_positions(manifest: Path, where: dict, config: RadarConfig) -> AntennaArray:
+    """The array of ``radar.config``'s positions; the step is ``element_spacing_m`` when
+    given, else inferred from the positions; both must put every virtual element on the
+    grid and give an azimuth ULA at elevation 0, as the pipeline beamforms over it."""
+    tx_m = np.asarray(where["tx_positions_m"], dtype=float)
+    rx_m = np.asarray(where["rx_positions_m"], dtype=float)
+    coordinates_m = _grid_coordinates_m(tx_m, rx_m)
+    what = "radar.config.tx_positions_m + rx_positions_m"
+    if "element_spacing_m" in where:
+        spacing_m = float(where["element_spacing_m"])
+        off = _off_grid_steps(coordinates_m, spacing_m)
+        if off > GRID_TOLERANCE_STEPS:
+            inferred = _infer_grid_step_m(coordinates_m)
+            raise InputError(
+                manifest, "radar.config.element_spacing_m",
+                expected="the grid step of the virtual positions (TX + RX)"
+                         + ("" if inferred is None else f", {inferred:.7g} m"),
+                found=f"{spacing_m:.7g} m (a virtual element {off:.2f} steps off its grid)")
+    else:
+        inferred = _infer_grid_step_m(coordinates_m)
+        if inferred is None and np.ptp(coordinates_m) > POSITION_MERGE_TOLERANCE_M:
+            raise InputError(manifest, what,
+                             expected="virtual positions (TX + RX) on a regular grid",
+                             found="no common step (positions in metres, x and z)")
+        spacing_m = inferred if inferred is not None else 0.5 * config.wavelength_m
+    array = AntennaArray(tx_positions_m=tx_m, rx_positions_m=rx_m, element_spacing_m=spacing_m)
+    if not np.any(array.virtual_grid_index[..., 1] == 0):
+        raise InputError(manifest, what, expected="virtual elements at elevation 0 (z = 0)",
+                         found="none")
+    try:
+        array.azimuth_ula()
+    except ValueError:
+        raise InputError(manifest, what,
+                         expected="a gap-free azimuth ULA at elevation 0 (needed for azimuth)",
+                         found=f"gaps (grid step {spacing_m:.7g} m)") from None
+    return array
+
+
 # --- the manifest's parts -------------------------------------------------------------
 
 
@@ -184,12 +290,7 @@ def _radar(root: Path, manifest: Path, radar: dict) -> tuple[RadarConfig, Antenn
         where = radar["config"]
         config = RadarConfig.from_dict(where, path=manifest)
         if "tx_positions_m" in where and "rx_positions_m" in where:
-            spacing_m = float(where.get("element_spacing_m", 0.5 * config.wavelength_m))
-            array = AntennaArray(
-                tx_positions_m=np.asarray(where["tx_positions_m"], dtype=float),
-                rx_positions_m=np.asarray(where["rx_positions_m"], dtype=float),
-                element_spacing_m=spacing_m,
-            )
+            array = _array_from_positions(manifest, where, config)
     if data_path.suffix == ".npy":  # the schema requires config and positions here
         _check_tx_order_uses_array(config, array.n_tx, manifest)
         return config, array, _open_adc_npy(data_path, config, array.n_rx)
@@ -309,14 +410,20 @@ def load_capture(path: str | PathLike) -> Capture:
         a named file missing, radar files inconsistent (see
         :func:`metamoran.io.mmwcas.open_mmwcas`), ``radar.frame`` out of range, image
         not 8-bit RGB of the camera's size, depth not float32 (H, W) of the camera's
-        size, lidar not float32 (N, 3), a rotation that is not one.
+        size, lidar not float32 (N, 3), a rotation that is not one; ``radar.config``
+        positions on no regular grid (or off the grid of ``element_spacing_m``), or whose
+        elevation-0 row is not a gap-free azimuth ULA.
 
     Notes
     -----
     For an MMWCAS ``radar/`` folder the configuration comes from its ``*.mmwave.json``
     and the array is :func:`metamoran.radar.array.mmwcas_array`. For ``adc.npy`` both
     come from ``radar.config``; the cube's TX axis is in chirp-slot order there and is
-    returned in TX-id order by ``frames.frame``. Radar data stay memory-mapped.
+    returned in TX-id order by ``frames.frame``. Radar data stay memory-mapped. Without
+    ``radar.config.element_spacing_m`` the array's grid step is inferred from its
+    positions (:func:`_infer_grid_step_m`), not taken from the chirp's wavelength: the
+    positions are in metres, and the layout's grid is a property of the board (the
+    cascade's is lambda/2 at 76.8 GHz, REFERENCE.md §1).
     """
     path = Path(path)
     manifest = path / "capture.json" if path.is_dir() else path
