@@ -146,3 +146,44 @@ def test_adc_npy_positions_off_grid_name_capture_json(tmp_path, edit, message):
 
     with pytest.raises(InputError, match=message):
         load_capture(_adc_bundle(tmp_path, mmwcas_array(), edit_config=edit))
+
+
+# --- F7 (reader part), F11c: mono_depth.npy values and non-.npy files ------------------------
+
+
+@pytest.fixture
+def bundle_with_depth(tmp_path):
+    from metamoran.io.bundle import write_capture_bundle
+    from metamoran.types import CameraModel
+
+    camera = CameraModel(K=np.array([[50.0, 0, 19.5], [0, 50.0, 14.5], [0, 0, 1]]),
+                         dist=np.zeros(5), width=40, height=30)
+    depth = np.full((30, 40), 20.0, np.float32)
+    depth[0, :5] = np.nan  # unknown: legal
+    return write_capture_bundle(tmp_path / "cap", config=SMALL, frames=np.zeros(
+        (2, 3, 12, 16, 8), np.complex64), camera=camera, mono_depth_m=depth)
+
+
+@pytest.mark.parametrize(("value", "found"), [
+    (-20.0, "3 negative pixels"), (np.inf, "3 infinite pixels"), (0.0, "3 zero pixels"),
+])
+def test_mono_depth_negative_zero_or_infinite_is_refused(bundle_with_depth, value, found):
+    from metamoran.io.capture import load_capture
+
+    assert np.isnan(load_capture(bundle_with_depth).mono_depth_m[0, 0])
+    depth = np.load(bundle_with_depth / "mono_depth.npy")
+    depth[10, 10:13] = value
+    np.save(bundle_with_depth / "mono_depth.npy", depth)
+    with pytest.raises(InputError, match=rf"mono_depth\.npy: monocular depth values \(expected "
+                                         rf"finite metres > 0, or NaN where unknown, found "
+                                         rf"{found}\)"):
+        load_capture(bundle_with_depth)
+
+
+def test_mono_depth_that_is_not_a_npy_file_says_so(bundle_with_depth):
+    from metamoran.io.capture import load_capture
+
+    (bundle_with_depth / "mono_depth.npy").write_bytes(b"garbage" * 10)
+    with pytest.raises(InputError, match=r"mono_depth\.npy: monocular depth \(expected a \.npy "
+                                         r"array, found not a \.npy file \(no NUMPY header\)\)$"):
+        load_capture(bundle_with_depth)

@@ -145,10 +145,7 @@ class NpyFrames:
 def _open_adc_npy(path: Path, config: RadarConfig, n_rx: int) -> NpyFrames:
     if not path.is_file():
         raise InputError(path, "radar data (adc.npy)", expected="present", found="missing")
-    try:
-        data = np.load(path, mmap_mode="r", allow_pickle=False)
-    except ValueError as exc:
-        raise InputError(path, "npy file", expected="a .npy array", found=str(exc)) from None
+    data = _load_npy(path, "radar data (adc.npy)", mmap_mode="r")
     if data.dtype != np.complex64:
         raise InputError(path, "dtype", expected="complex64", found=data.dtype)
     expected = ("frames", config.n_loops, config.n_chirps_per_loop, n_rx, config.n_samples)
@@ -342,11 +339,26 @@ def _extrinsics(manifest: Path, doc: dict) -> Extrinsics:
     return Extrinsics(rotation=rotation, translation_m=np.asarray(doc["t_m"], dtype=float))
 
 
-def _load_npy(path: Path, what: str) -> np.ndarray:
+NPY_MAGIC = b"\x93NUMPY"
+"""First six bytes of every ``.npy`` file (NumPy's ``.npy`` format, NEP 1)."""
+
+
+def _load_npy(path: Path, what: str, *, mmap_mode: str | None = None) -> np.ndarray:
+    """``np.load`` without pickles; a file that is not a ``.npy`` array says so."""
     try:
-        return np.load(path, allow_pickle=False)
-    except (ValueError, OSError) as exc:
-        raise InputError(path, what, expected="a .npy array", found=str(exc)) from None
+        with path.open("rb") as handle:
+            magic = handle.read(len(NPY_MAGIC))
+    except OSError as exc:
+        raise InputError(path, what, expected="a readable .npy file",
+                         found=exc.strerror) from None
+    if magic != NPY_MAGIC:
+        raise InputError(path, what, expected="a .npy array",
+                         found="not a .npy file (no NUMPY header)")
+    try:
+        return np.load(path, mmap_mode=mmap_mode, allow_pickle=False)
+    except (ValueError, OSError, EOFError) as exc:
+        found = "an object array (pickled data)" if "pickle" in str(exc) else str(exc)
+        raise InputError(path, what, expected="a .npy array", found=found) from None
 
 
 def _mono_depth(path: Path, camera: CameraModel | None) -> np.ndarray:
@@ -356,6 +368,14 @@ def _mono_depth(path: Path, camera: CameraModel | None) -> np.ndarray:
     expected = "2-D (H, W)" if camera is None else f"({camera.height}, {camera.width}) (camera)"
     if depth.ndim != 2 or (camera is not None and depth.shape != (camera.height, camera.width)):
         raise InputError(path, "monocular depth shape", expected=expected, found=depth.shape)
+    kinds = {"negative": depth < 0, "zero": depth == 0, "infinite": np.isinf(depth)}
+    kinds["negative"] &= ~kinds["infinite"]
+    found = [f"{int(np.count_nonzero(mask))} {name}" for name, mask in kinds.items()
+             if np.any(mask)]
+    if found:
+        raise InputError(path, "monocular depth values",
+                         expected="finite metres > 0, or NaN where unknown",
+                         found=", ".join(found) + " pixels")
     return depth
 
 
