@@ -187,3 +187,70 @@ def test_mono_depth_that_is_not_a_npy_file_says_so(bundle_with_depth):
     with pytest.raises(InputError, match=r"mono_depth\.npy: monocular depth \(expected a \.npy "
                                          r"array, found not a \.npy file \(no NUMPY header\)\)$"):
         load_capture(bundle_with_depth)
+
+
+# --- F5, F15: calibration sources; F11f: ragged peak_value ----------------------------------
+
+
+def test_calibrate_from_a_file_that_is_not_mat(tmp_path):
+    from metamoran.radar.calibration import calibration_from_ti_mat
+
+    fake = tmp_path / "fake.mat"
+    fake.write_bytes(b"garbage\n")
+    with pytest.raises(InputError, match=r"fake\.mat: MAT file \(expected MATLAB v5/v7 \.mat, "
+                                         r"found Mat file appears to be truncated\)"):
+        calibration_from_ti_mat(fake)
+
+
+def test_calibration_source_with_zero_peaks_is_refused(tmp_path):
+    import scipy.io
+
+    from metamoran.radar.calibration import calibration_from_ti_mat, estimate_calibration
+
+    path = tmp_path / "zero.mat"
+    scipy.io.savemat(path, {"calibResult": {"Rx_fft": np.zeros((5 * 256, 16, 12))},
+                            "params": {"Slope_MHzperus": 78.986, "Sampling_Rate_sps": 8e6}})
+    message = (r"corner reflector peaks .*\(expected a finite, non-zero peak in every TX/RX "
+               r"channel, found 192 of 192 channels zero or not finite \(first TX1/RX1\)\)")
+    with pytest.raises(InputError, match=r"zero\.mat: " + message):
+        calibration_from_ti_mat(path)
+    config = PRESETS["ti-default"].with_(n_loops=2)
+    with pytest.raises(InputError, match=r"cap: " + message):
+        estimate_calibration(np.zeros((2, 12, 16, 256), np.complex64), config, source="cap")
+
+
+def _calibrated_bundle(tmp_path, edit):
+    from metamoran.io.bundle import write_capture_bundle
+    from metamoran.types import RadarCalibration
+
+    rng = np.random.default_rng(0)
+    calibration = RadarCalibration(
+        slope_hz_per_s=7.8986e13, sample_rate_hz=8e6, target_range_m=5.0, interp=5,
+        reference=(11, 0), range_bin=rng.integers(20, 30, size=(12, 16)),
+        peak_value=rng.normal(size=(12, 16)) + 1j * rng.normal(size=(12, 16)) + 3)
+    out = write_capture_bundle(tmp_path / "cap", config=SMALL, calibration=calibration,
+                               frames=np.zeros((2, 3, 12, 16, 8), np.complex64))
+    path = out / "radar_calibration.json"
+    doc = json.loads(path.read_text())
+    edit(doc)
+    path.write_text(json.dumps(doc))
+    return out
+
+
+def test_calibration_for_another_board_is_refused_when_loaded(tmp_path):
+    from metamoran.io.capture import load_capture
+
+    out = _calibrated_bundle(tmp_path, lambda d: d.update(board="awr1843"))
+    with pytest.raises(InputError, match=r"radar_calibration\.json: board \(expected 'mmwcas' "
+                                         r"\(radar\.board of capture\.json\), found 'awr1843'\)"):
+        load_capture(out)
+
+
+def test_ragged_peak_value_names_the_entry(tmp_path):
+    from metamoran.io.capture import load_capture
+
+    out = _calibrated_bundle(tmp_path, lambda d: d["peak_value"][0].__setitem__(3, 1.0))
+    with pytest.raises(InputError, match=r"radar_calibration\.json: peak_value shape \(expected "
+                                         r"\(12, 16, 2\), found number 1\.0 at "
+                                         r"peak_value\[0\]\[3\]\)"):
+        load_capture(out)

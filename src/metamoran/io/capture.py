@@ -405,6 +405,22 @@ def _truth(path: Path) -> tuple[ObjectTruth, ...]:
     return tuple(objects)
 
 
+def _calibration(path: Path, manifest: Path, board: str | None, array: AntennaArray):
+    """The channel calibration, which must be for this capture's board and array."""
+    from .radar_calibration import read_radar_calibration  # calibration's module
+
+    calibration = read_radar_calibration(path)
+    if board is not None and calibration.board != board:
+        raise InputError(path, "board", expected=f"{board!r} (radar.board of {manifest.name})",
+                         found=repr(calibration.board))
+    table = np.shape(calibration.range_bin)
+    if table != (array.n_tx, array.n_rx):
+        raise InputError(path, "range_bin / peak_value (TX x RX)",
+                         expected=f"{array.n_tx} x {array.n_rx} (the capture's array)",
+                         found=f"{table[0]} x {table[1]}")
+    return calibration
+
+
 # --- the public reader ------------------------------------------------------------------
 
 
@@ -432,7 +448,8 @@ def load_capture(path: str | PathLike) -> Capture:
         not 8-bit RGB of the camera's size, depth not float32 (H, W) of the camera's
         size, lidar not float32 (N, 3), a rotation that is not one; ``radar.config``
         positions on no regular grid (or off the grid of ``element_spacing_m``), or whose
-        elevation-0 row is not a gap-free azimuth ULA.
+        elevation-0 row is not a gap-free azimuth ULA; a radar calibration whose
+        ``board`` is not ``radar.board`` or whose tables are not the array's TX x RX.
 
     Notes
     -----
@@ -475,9 +492,8 @@ def load_capture(path: str | PathLike) -> Capture:
     if "truth" in doc:
         parts["truth"] = _truth(_resolve(root, manifest, doc["truth"], "truth"))
     if "calibration" in doc["radar"]:
-        from .radar_calibration import read_radar_calibration  # calibration's module
-
-        parts["calibration"] = read_radar_calibration(
-            _resolve(root, manifest, doc["radar"]["calibration"], "radar calibration"))
+        parts["calibration"] = _calibration(
+            _resolve(root, manifest, doc["radar"]["calibration"], "radar calibration"),
+            manifest, doc["radar"].get("board"), array)
     return Capture(root=root, config=config, array=array, frames=frames,
                    frame_index=frame_index, camera=camera, image=image, **parts)

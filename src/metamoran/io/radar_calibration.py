@@ -19,7 +19,7 @@ from ..radar.calibration import MMWCAS_N_RX as _N_RX
 from ..radar.calibration import MMWCAS_N_TX as _N_TX
 from ..types import RadarCalibration
 from .atomic import atomic_write_text
-from .json_fields import is_finite_number, read_json_object
+from .json_fields import describe_json_value, is_finite_number, read_json_object
 
 __all__ = ["read_radar_calibration", "write_radar_calibration", "calibration_to_dict"]
 
@@ -184,7 +184,11 @@ def _reference(doc: dict, path: Path) -> tuple[int, int]:
 
 
 def _table(doc: dict, path: Path, key: str, shape: tuple[int, ...]) -> np.ndarray:
-    """``doc[key]`` as an object array of ``shape`` (entries checked by the caller)."""
+    """``doc[key]`` as an object array of ``shape`` (entries checked by the caller).
+
+    A regular nested list of another shape is reported by its shape; an irregular one
+    (a number where a list belongs, a list of the wrong length) by its first such entry.
+    """
     value = doc.get(key)
     if value is None:
         raise InputError(path, key, expected="present", found="missing")
@@ -192,10 +196,28 @@ def _table(doc: dict, path: Path, key: str, shape: tuple[int, ...]) -> np.ndarra
         table = np.array(value, dtype=object)
     except ValueError:
         table = None
-    if table is None or table.shape != shape:
-        found = "ragged" if table is None else table.shape
-        raise InputError(path, f"{key} shape", expected=shape, found=found)
-    return table
+    regular = table is not None and table.ndim == len(shape) and not any(
+        isinstance(entry, list | dict) for entry in table.flat)
+    if regular and table.shape == shape:
+        return table
+    if regular:
+        raise InputError(path, f"{key} shape", expected=shape, found=table.shape)
+    where, entry = _first_irregular(value, shape, key)
+    raise InputError(path, f"{key} shape", expected=shape,
+                     found=f"{describe_json_value(entry)} at {where}" if where else "ragged")
+
+
+def _first_irregular(value: object, shape: tuple[int, ...], where: str) -> tuple[str, object]:
+    """JSON location and value of the first entry that breaks the nesting ``shape``."""
+    if not shape:
+        return (where, value) if isinstance(value, list | dict) else ("", None)
+    if not isinstance(value, list) or len(value) != shape[0]:
+        return where, value
+    for index, item in enumerate(value):
+        found = _first_irregular(item, shape[1:], f"{where}[{index}]")
+        if found[0]:
+            return found
+    return "", None
 
 
 def _range_bin(doc: dict, path: Path, *, interp: int, n_samples: int | None) -> np.ndarray:

@@ -171,6 +171,19 @@ def _find_peaks(spectrum: np.ndarray, first_bin: int, last_bin: int):
     return range_bin.astype(np.int64), peak_value.astype(np.complex128)
 
 
+def _check_peaks(peak_value: np.ndarray, source: str | PathLike | None) -> None:
+    """Refuse zero or non-finite peaks: their phase offsets would be NaN."""
+    bad = ~np.isfinite(peak_value) | (peak_value == 0)
+    if np.any(bad):
+        tx, rx = np.argwhere(bad)[0]
+        raise InputError(
+            source, "corner reflector peaks (max |range FFT| within target range ± 2 m)",
+            expected="a finite, non-zero peak in every TX/RX channel",
+            found=f"{int(bad.sum())} of {bad.size} channels zero or not finite "
+                  f"(first TX{tx + 1}/RX{rx + 1})",
+        )
+
+
 def _check_cube(cube: np.ndarray, *, n_samples: int | None = None) -> np.ndarray:
     cube = np.asarray(cube)
     if cube.ndim != 4 or cube.shape[1:3] != (MMWCAS_N_TX, MMWCAS_N_RX):
@@ -196,6 +209,7 @@ def estimate_calibration(
     *,
     target_range_m: float = 5.0,
     interp: int = 5,
+    source: str | PathLike | None = None,
 ) -> RadarCalibration:
     """Channel calibration from one frame of a corner reflector (TI's procedure).
 
@@ -209,12 +223,20 @@ def estimate_calibration(
         Nominal range of the corner reflector; its peak is searched within ± 2 m.
     interp : int
         Zero-padding factor of the range FFT (TI's ``calibrationInterp``).
+    source : path-like, optional
+        The capture the frame comes from, named in errors.
 
     Returns
     -------
     RadarCalibration
         ``range_bin`` (12, 16) 0-based peak bins of the ``interp * N`` FFT, ``peak_value``
         (12, 16) complex peaks; reference channel (first TX of ``config.tx_order``, RX1).
+
+    Raises
+    ------
+    InputError
+        A channel whose peak is zero or not finite (an all-zero or corrupt frame): its
+        phase offset would be NaN.
 
     Notes
     -----
@@ -240,6 +262,7 @@ def estimate_calibration(
     mean_chirp = cube.astype(np.complex128).mean(axis=0)  # (12, 16, N)
     spectrum = _range_spectrum(mean_chirp, interp=interp)
     range_bin, peak_value = _find_peaks(spectrum, first_bin, last_bin)
+    _check_peaks(peak_value, source)
     return RadarCalibration(
         slope_hz_per_s=float(config.slope_hz_per_s),
         sample_rate_hz=float(config.sample_rate_hz),
@@ -285,6 +308,13 @@ def calibration_from_ti_mat(
         0-based ``range_bin`` and complex ``peak_value`` found in ``Rx_fft`` with TI's
         search window (``RangeMat - 1`` and ``PeakValMat`` of TI's own run).
 
+    Raises
+    ------
+    InputError
+        Not a MAT file; ``calibResult``/``params`` or their fields missing; ``Rx_fft`` of
+        another shape; a channel whose peak is zero or not finite (its phase offset
+        would be NaN).
+
     Notes
     -----
     ``RangeMat``/``PeakValMat`` are never copied: the peak is searched again in
@@ -310,6 +340,8 @@ def calibration_from_ti_mat(
             path, "calibResult.Rx_fft shape",
             expected=f"({interp}N, {MMWCAS_N_RX}, {MMWCAS_N_TX})", found=spectrum.shape,
         )
+    if not np.issubdtype(spectrum.dtype, np.number):
+        raise InputError(path, "calibResult.Rx_fft", expected="numbers", found=spectrum.dtype)
     slope_mhz_per_us = float(_mat_field(path, params, "params", "Slope_MHzperus"))
     slope_hz_per_s = slope_mhz_per_us * 1e12
     sample_rate_hz = _mat_sample_rate(path, params, sample_rate_hz)
@@ -323,6 +355,7 @@ def calibration_from_ti_mat(
         raise InputError(path, exc.what, expected=exc.expected, found=exc.found) from None
     spectrum_tx_rx = np.transpose(spectrum, (2, 1, 0))  # (12, 16, 5N)
     range_bin, peak_value = _find_peaks(spectrum_tx_rx, first_bin, last_bin)
+    _check_peaks(peak_value, path)
     return RadarCalibration(
         slope_hz_per_s=slope_hz_per_s,
         sample_rate_hz=sample_rate_hz,
@@ -340,9 +373,11 @@ def _load_ti_mat(path: Path):
 
     if not path.is_file():
         raise InputError(path, "TI calibration file", expected="a .mat file", found="missing")
+    from scipy.io.matlab import MatReadError
+
     try:
         contents = loadmat(path, squeeze_me=True, struct_as_record=False)
-    except (ValueError, TypeError, OSError, NotImplementedError) as exc:
+    except (MatReadError, ValueError, TypeError, OSError, NotImplementedError) as exc:
         raise InputError(path, "MAT file", expected="MATLAB v5/v7 .mat", found=str(exc)) from None
     for name in ("calibResult", "params"):
         if name not in contents:
