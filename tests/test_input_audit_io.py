@@ -254,3 +254,42 @@ def test_ragged_peak_value_names_the_entry(tmp_path):
                                          r"\(12, 16, 2\), found number 1\.0 at "
                                          r"peak_value\[0\]\[3\]\)"):
         load_capture(out)
+
+
+# --- F11a,b: a frame size that disagrees with the chip files blames the mmwave.json ---------
+
+
+@pytest.mark.parametrize(("block", "key", "value", "found"), [
+    ("rlProfiles", "numAdcSamples", 6, r"3456 bytes = numAdcSamples 6 x 12 chirps x numLoops 3"),
+    ("rlFrameCfg_t", "numLoops", 1, r"1536 bytes = numAdcSamples 8 x 12 chirps x numLoops 1"),
+], ids=["numAdcSamples", "numLoops"])
+def test_frame_size_mismatch_names_the_mmwave_json_values(mmwave_json, block, key, value, found):
+    from metamoran.io.mmwcas import open_mmwcas
+
+    def edit(doc):
+        for index in range(4):
+            rf = _device(doc, index)
+            (rf["rlProfiles"][0]["rlProfileCfg_t"] if block == "rlProfiles" else rf[block])[
+                key] = value
+
+    _edit(mmwave_json, edit)
+    with pytest.raises(InputError, match=r"radar\.mmwave\.json: frame size of one chip \("
+                                         r"expected 4608 bytes \(the records of "
+                                         r"master_0000_idx\.bin: 2 frames filling "
+                                         r"master_0000_data\.bin\), found " + found):
+        open_mmwcas(mmwave_json.parent)
+
+
+# --- F11e: a string in camera.json shown as a string ----------------------------------------
+
+
+def test_camera_json_width_string_is_shown_quoted(tmp_path):
+    from metamoran.calib.camera import CameraCalibration, read_camera_json, write_camera_json
+
+    K = np.array([[1000.0, 0, 611.5], [0, 1000.0, 511.5], [0, 0, 1]])
+    path = write_camera_json(tmp_path / "camera.json", CameraCalibration(
+        K=K, dist=np.zeros(5), width=1224, height=1024, rms_px=0.1))
+    _edit(path, lambda d: d.update(width="1224"))
+    with pytest.raises(InputError, match=r"camera\.json: width \(expected positive integer, "
+                                         r"found string '1224'\)"):
+        read_camera_json(path)

@@ -294,7 +294,8 @@ def _radar(root: Path, manifest: Path, radar: dict) -> tuple[RadarConfig, Antenn
     if radar["board"] != "mmwcas":
         raise InputError(manifest, "radar.board", expected="mmwcas (for a radar/ folder)",
                          found=radar["board"])
-    frames = open_mmwcas(data_path, config=config)
+    frames = open_mmwcas(data_path, config=config,
+                         config_source=None if config is None else manifest)
     array = array if array is not None else mmwcas_array()
     n_rx = frames.shape[2]
     if array.n_rx != n_rx:

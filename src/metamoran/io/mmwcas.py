@@ -490,7 +490,12 @@ class MmwcasFrames:
         return f"MmwcasFrames({str(self.directory)!r}, n_frames={self.n_frames})"
 
 
-def open_mmwcas(directory: str | PathLike, *, config: RadarConfig | None = None) -> MmwcasFrames:
+def open_mmwcas(
+    directory: str | PathLike,
+    *,
+    config: RadarConfig | None = None,
+    config_source: str | PathLike | None = None,
+) -> MmwcasFrames:
     """Open an MMWCAS capture folder for lazy frame access, validating every file.
 
     Parameters
@@ -501,6 +506,10 @@ def open_mmwcas(directory: str | PathLike, *, config: RadarConfig | None = None)
     config : RadarConfig, optional
         The chirp configuration; by default read from the folder's only
         ``*.mmwave.json`` with :func:`metamoran.radar.config.read_mmwave_json`.
+    config_source : path-like, optional
+        The file a given ``config`` comes from (``capture.json``), blamed when the chip
+        files hold frames of another size than it gives. Without it (and with a
+        ``config``) such a mismatch is reported against the data or index file.
 
     Returns
     -------
@@ -513,7 +522,9 @@ def open_mmwcas(directory: str | PathLike, *, config: RadarConfig | None = None)
         Missing folder, configuration or chip file; a data file shorter than its index
         header says (truncated) or not a whole number of frames; an index header whose
         numIdx or dataFileSize disagrees with its data file; chips with different frame
-        counts.
+        counts. When a data file and its index records agree on a frame size that the
+        configuration does not give (numAdcSamples or numLoops wrong in the
+        ``*.mmwave.json``), the configuration file is named, with its values.
 
     Notes
     -----
@@ -524,16 +535,25 @@ def open_mmwcas(directory: str | PathLike, *, config: RadarConfig | None = None)
         raise InputError(directory, "MMWCAS capture folder", expected="a directory",
                          found="missing" if not directory.exists() else "a file")
     if config is None:
-        config = read_mmwave_json(_find_mmwave_json(directory))
+        config_source = _find_mmwave_json(directory)
+        config = read_mmwave_json(config_source)
+        names = ("numAdcSamples", "numLoops")
+    else:
+        names = ("radar.config.n_samples", "radar.config.n_loops")
     _check_mmwcas_config(config, path=directory)
     frame_bytes = frame_bytes_per_chip(config)
+    source = None if config_source is None else _ConfigSource(
+        Path(config_source),
+        f"{frame_bytes} bytes = {names[0]} {config.n_samples} x {config.n_chirps_per_loop} "
+        f"chirps x {names[1]} {config.n_loops} x {MMWCAS_RX_PER_CHIP} RX x 4 bytes (I, Q)",
+    )
     files, timestamps = [], []
     for file_index in _file_indices(directory):
         chips = []
         for chip_name in CHIP_NAMES:
             stem = f"{chip_name}_{file_index:04d}"
             data_path, idx_path = directory / f"{stem}_data.bin", directory / f"{stem}_idx.bin"
-            n_frames, stamps = _validate_chip_file(data_path, idx_path, frame_bytes)
+            n_frames, stamps = _validate_chip_file(data_path, idx_path, frame_bytes, source)
             if chips and n_frames != chips[0].n_frames:
                 raise InputError(data_path, "frames in chip file",
                                  expected=f"{chips[0].n_frames} (as {chips[0].path.name})",
@@ -572,8 +592,32 @@ def _file_indices(directory: Path) -> list[int]:
     return list(range(n_files))
 
 
+@dataclass(frozen=True)
+class _ConfigSource:
+    """Where the configuration came from, and how it gives the frame size (for errors)."""
+
+    path: Path
+    frame_size: str
+
+
+def _recorded_frame_bytes(idx_raw: bytes, num_idx: int, data_size: int) -> int | None:
+    """The frame size an index file's records give, if they describe the data file
+    consistently (equal sizes, offsets 0, size, 2 size, ..., numIdx x size = file size)."""
+    records_end = IDX_HEADER_DTYPE.itemsize + num_idx * IDX_RECORD_DTYPE.itemsize
+    if num_idx < 1 or len(idx_raw) < records_end:
+        return None
+    records = np.frombuffer(idx_raw, dtype=IDX_RECORD_DTYPE, count=num_idx,
+                            offset=IDX_HEADER_DTYPE.itemsize)
+    size = int(records["size"][0])
+    offsets = np.arange(num_idx, dtype=np.uint64) * np.uint64(size)
+    if size < 1 or size * num_idx != data_size or np.any(records["size"] != size) or np.any(
+            records["offset"] != offsets):
+        return None
+    return size
+
+
 def _validate_chip_file(
-    data_path: Path, idx_path: Path, frame_bytes: int
+    data_path: Path, idx_path: Path, frame_bytes: int, source: _ConfigSource | None = None
 ) -> tuple[int, np.ndarray]:
     """Check one data file against its index file; return (frames, timestamps)."""
     idx_raw = idx_path.read_bytes()
@@ -592,9 +636,17 @@ def _validate_chip_file(
         raise InputError(idx_path, "idx header dataFileSize",
                          expected=f"{data_size} bytes (size of {data_path.name})",
                          found=f"{header_size} bytes")
+    if source is not None and (data_size % frame_bytes or num_idx != data_size // frame_bytes):
+        recorded = _recorded_frame_bytes(idx_raw, num_idx, data_size)
+        if recorded is not None:
+            raise InputError(source.path, "frame size of one chip",
+                             expected=f"{recorded} bytes (the records of {idx_path.name}: "
+                                      f"{num_idx} frames filling {data_path.name})",
+                             found=source.frame_size)
     if data_size % frame_bytes:
         raise InputError(data_path, "data file size",
-                         expected=f"a multiple of the frame size {frame_bytes} bytes",
+                         expected=f"a multiple of the frame size {frame_bytes} bytes"
+                                  + ("" if source is None else f" ({source.path.name})"),
                          found=f"{data_size} bytes")
     n_frames = data_size // frame_bytes
     if num_idx != n_frames:
