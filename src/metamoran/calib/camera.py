@@ -26,7 +26,7 @@ import numpy as np
 
 from ..errors import InputError
 from ..io.atomic import atomic_write_json
-from ..io.json_fields import float_array, read_json_object
+from ..io.json_fields import describe_json_value, float_array, read_json_object
 from ..types import CameraModel
 
 __all__ = [
@@ -294,11 +294,13 @@ def read_camera_json(path: str | PathLike) -> CameraCalibration:
     for key in ("width", "height"):
         value = doc.get(key)
         if not isinstance(value, int) or isinstance(value, bool) or value <= 0:
-            raise InputError(path, key, expected="positive integer", found=value)
+            raise InputError(path, key, expected="positive integer",
+                             found=describe_json_value(value))
         sizes.append(value)
     rms = doc.get("rms_px")
     if rms is not None and not (isinstance(rms, int | float) and not isinstance(rms, bool)):
-        raise InputError(path, "rms_px", expected="number or null", found=rms)
+        raise InputError(path, "rms_px", expected="number or null",
+                         found=describe_json_value(rms))
     return CameraCalibration(K=K, dist=dist, width=sizes[0], height=sizes[1],
                              rms_px=math.nan if rms is None else float(rms))
 
