@@ -293,3 +293,22 @@ def test_camera_json_width_string_is_shown_quoted(tmp_path):
     with pytest.raises(InputError, match=r"camera\.json: width \(expected positive integer, "
                                          r"found string '1224'\)"):
         read_camera_json(path)
+
+
+# --- C1: truth.json is for evaluation only ---------------------------------------------------
+
+
+def test_malformed_truth_does_not_stop_a_load_without_truth(tmp_path):
+    from metamoran.io.bundle import write_capture_bundle
+    from metamoran.io.capture import load_capture
+    from metamoran.types import ObjectTruth
+
+    truth = (ObjectTruth(id=3, label="car", depth_m=41.27, los=True, moving=False,
+                         velocity_mps=0.0, azimuth_deg=(-3.1, 1.9)),)
+    out = write_capture_bundle(tmp_path / "cap", config=SMALL, truth=truth,
+                               frames=np.zeros((2, 3, 12, 16, 8), np.complex64))
+    _edit(out / "truth.json", lambda d: d["objects"][0].update(depth_m="far"))
+    assert load_capture(out, truth=False).truth is None
+    with pytest.raises(InputError, match=r"truth\.json: objects\[0\]\.depth_m \(expected number, "
+                                         r"found string 'far'\)"):
+        load_capture(out)  # evaluation keeps the strict reading

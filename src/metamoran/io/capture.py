@@ -33,7 +33,8 @@ from .json_fields import check_rotation, describe_json_value, read_json, short_j
 from .mmwcas import open_mmwcas
 from .segmentation import read_segmentation
 
-__all__ = ["load_capture", "NpyFrames", "load_schema", "validate_json", "read_json_document"]
+__all__ = ["load_capture", "read_truth", "NpyFrames", "load_schema", "validate_json",
+           "read_json_document"]
 
 CAPTURE_FORMAT_NAME = "metamoran.capture"
 """``format`` of ``capture.json`` (CAPTURE_FORMAT.md)."""
@@ -392,7 +393,15 @@ def _lidar(path: Path) -> np.ndarray:
 _TRUTH_KEYS = ("id", "label", "depth_m", "los", "moving", "velocity_mps", "azimuth_deg")
 
 
-def _truth(path: Path) -> tuple[ObjectTruth, ...]:
+def read_truth(path: str | PathLike) -> tuple[ObjectTruth, ...]:
+    """Read and validate ``truth.json`` (schema ``truth``; other keys go to ``extra``).
+
+    Raises
+    ------
+    InputError
+        Missing file, invalid JSON, or an object without the contract's keys and types.
+    """
+    path = Path(path)
     doc = read_json_document(path, "truth")
     objects = []
     for entry in doc["objects"]:
@@ -425,13 +434,18 @@ def _calibration(path: Path, manifest: Path, board: str | None, array: AntennaAr
 # --- the public reader ------------------------------------------------------------------
 
 
-def load_capture(path: str | PathLike) -> Capture:
+def load_capture(path: str | PathLike, *, truth: bool = True) -> Capture:
     """Load and validate a capture bundle.
 
     Parameters
     ----------
     path : path-like
         The capture directory, or its ``capture.json``.
+    truth : bool, optional
+        Read and validate ``truth.json`` (default). False: leave it unread and
+        ``Capture.truth`` None, so that a missing or malformed ground truth cannot stop
+        the pipeline (CAPTURE_FORMAT.md: truth.json is "used only for evaluation, never
+        by the pipeline"). Evaluation keeps the default.
 
     Returns
     -------
@@ -490,8 +504,8 @@ def load_capture(path: str | PathLike) -> Capture:
             _resolve(root, manifest, doc["mono_depth"], "monocular depth"), camera)
     if "lidar" in doc:
         parts["lidar_m"] = _lidar(_resolve(root, manifest, doc["lidar"], "lidar points"))
-    if "truth" in doc:
-        parts["truth"] = _truth(_resolve(root, manifest, doc["truth"], "truth"))
+    if truth and "truth" in doc:
+        parts["truth"] = read_truth(_resolve(root, manifest, doc["truth"], "truth"))
     if "calibration" in doc["radar"]:
         parts["calibration"] = _calibration(
             _resolve(root, manifest, doc["radar"]["calibration"], "radar calibration"),
