@@ -312,3 +312,22 @@ def test_malformed_truth_does_not_stop_a_load_without_truth(tmp_path):
     with pytest.raises(InputError, match=r"truth\.json: objects\[0\]\.depth_m \(expected number, "
                                          r"found string 'far'\)"):
         load_capture(out)  # evaluation keeps the strict reading
+
+
+# --- C4: radar.board is not part of the adc.npy form ------------------------------------------
+
+
+def test_adc_npy_capture_without_board_loads_but_a_folder_needs_it(tmp_path):
+    from metamoran.io.bundle import write_capture_bundle
+    from metamoran.io.capture import load_capture
+    from metamoran.radar.array import mmwcas_array
+
+    adc = _adc_bundle(tmp_path / "a", mmwcas_array())
+    folder = write_capture_bundle(tmp_path / "f" / "cap", config=SMALL,
+                                  frames=np.zeros((2, 3, 12, 16, 8), np.complex64))
+    for out in (adc, folder):
+        _edit(out / "capture.json", lambda d: d["radar"].pop("board"))
+    assert load_capture(adc).frames.n_frames == 2
+    with pytest.raises(InputError, match=r"capture\.json: radar\.board \(expected present, "
+                                         r"found missing\)"):
+        load_capture(folder)
