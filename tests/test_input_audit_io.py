@@ -331,3 +331,20 @@ def test_adc_npy_capture_without_board_loads_but_a_folder_needs_it(tmp_path):
     with pytest.raises(InputError, match=r"capture\.json: radar\.board \(expected present, "
                                          r"found missing\)"):
         load_capture(folder)
+
+
+# --- C2: an image named in capture.json but absent is a camera failure ---------------------
+
+
+def test_named_but_absent_image_is_a_camera_failure(bundle_with_depth):
+    from PIL import Image
+
+    from metamoran.io.capture import load_capture
+
+    image_path = bundle_with_depth / "image.png"
+    Image.fromarray(np.zeros((30, 40, 3), np.uint8)).save(image_path)
+    _edit(bundle_with_depth / "capture.json", lambda d: d["camera"].update(image="image.png"))
+    assert load_capture(bundle_with_depth).image.shape == (30, 40, 3)
+    image_path.unlink()
+    capture = load_capture(bundle_with_depth)
+    assert capture.camera is not None and capture.image is None

@@ -316,8 +316,10 @@ def _camera(root: Path, manifest: Path, doc: dict) -> tuple[CameraModel, np.ndar
     camera = CameraModel(K=K, dist=np.asarray(doc["dist"], dtype=float),
                          width=int(doc["width"]), height=int(doc["height"]))
     image = None
-    if "image" in doc:
-        image = _read_image(_resolve(root, manifest, doc["image"], "camera image"), camera)
+    if "image" in doc and (root / doc["image"]).exists():
+        image = _read_image(root / doc["image"], camera)
+    # a named image that is absent is a camera failure (CAPTURE_FORMAT.md: "image.png ...
+    # optional: absent = camera failure"): the capture has a camera but no image
     return camera, image
 
 
@@ -452,7 +454,9 @@ def load_capture(path: str | PathLike, *, truth: bool = True) -> Capture:
     Capture
         Radar configuration, antenna array and lazy frames; optional parts (camera,
         image, extrinsics, segmentation, monocular depth, lidar, truth, calibration)
-        are ``None`` when ``capture.json`` does not name them.
+        are ``None`` when ``capture.json`` does not name them. ``image`` is also
+        ``None`` when ``camera.image`` names a file that is absent (a camera failure);
+        any other named file that is absent is an error.
 
     Raises
     ------
