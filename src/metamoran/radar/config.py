@@ -351,6 +351,11 @@ _OPTIONAL_DEFAULTS = {"rxGain_dB": 48.0, "profileId": 0.0, "numFrames": 0.0, "iq
 (``Cascade_Configuration_MIMO.lua``, REFERENCE.md §1), profile 0, unbounded frames, I
 before Q."""
 
+_PER_DEVICE_FIELDS = frozenset({"rxGain_dB", "numFrames"})
+"""Keys read from device 0 only and not required to agree across devices: the RX gain
+scales a chip's samples without changing how its file is decoded, and the frame count
+configured does not set the frames recorded (the files do)."""
+
 _INTEGER_FIELDS = frozenset({"numAdcSamples", "profileId", "chirpStartIdx", "chirpEndIdx",
                              "numLoops", "numFrames", "iqSwapSel"})
 """Keys that must hold whole numbers."""
@@ -383,9 +388,9 @@ def read_mmwave_json(path: str | PathLike) -> RadarConfig:
         .rlChirpCfg_t.txEnable``): a key missing or not a number / integer / hex mask;
         devices other than ``mmWaveDeviceId`` 0-3 once each; a device whose profile,
         frame or ``iqSwapSel`` differs from device 0's (the data files are read with one
-        configuration); an ``rxChannelEn`` without all 4 RX of its chip (the reader
-        takes 16 RX); a chirp using a TX that ``txChannelEn`` disables; a chirp slot
-        with no TX or several.
+        configuration; ``rxGain_dB`` and ``numFrames`` may differ); an ``rxChannelEn``
+        without all 4 RX of its chip (the reader takes 16 RX); a chirp using a TX that
+        ``txChannelEn`` disables; a chirp slot with no TX or several.
 
     Notes
     -----
@@ -425,12 +430,14 @@ def read_mmwave_json(path: str | PathLike) -> RadarConfig:
 
 
 def _get(mapping: dict, path: Path, where: str, key: str, kind: type):
-    """``mapping[key]``, which must be a ``kind`` (``where`` is the mapping's location)."""
+    """``mapping[key]``, which must be a ``kind`` (``where`` is the mapping's location,
+    empty for the document)."""
+    location = f"{where}.{key}" if where else key
     if key not in mapping:
-        raise InputError(path, f"{where}.{key}", expected="present", found="missing")
+        raise InputError(path, location, expected="present", found="missing")
     value = mapping[key]
     if not isinstance(value, kind):
-        raise InputError(path, f"{where}.{key}", expected=json_type_name(kind()),
+        raise InputError(path, location, expected=json_type_name(kind()),
                          found=describe_json_value(value))
     return value
 
@@ -473,7 +480,7 @@ def _hex_mask(mapping: dict, path: Path, where: str, key: str) -> int:
 
 def _devices_by_id(doc: dict, path: Path) -> list[tuple[str, dict]]:
     """``(location, device)`` of ``mmWaveDeviceId`` 0, 1, 2, 3, in that order."""
-    devices = _get(doc, path, "document", "mmWaveDevices", list)
+    devices = _get(doc, path, "", "mmWaveDevices", list)
     by_id: dict[int, tuple[str, dict]] = {}
     for index, device in enumerate(devices):
         where = f"mmWaveDevices[{index}]"
@@ -533,15 +540,16 @@ def _device_settings(device: dict, where: str, path: Path) -> dict[str, tuple[fl
 
 
 def _check_devices_agree(settings: list[dict[str, tuple[float, str]]], path: Path) -> None:
-    """Every device's profile, frame and ``iqSwapSel`` equal device 0's: the data files of
-    all four chips are decoded with one configuration."""
+    """Every device's profile, frame and ``iqSwapSel`` equal device 0's (but for
+    :data:`_PER_DEVICE_FIELDS`): the data files of all four chips are decoded with one
+    configuration."""
     for device in settings[1:]:
         for key, (value, where) in device.items():
             reference, reference_where = settings[0][key]
-            if value != reference:
+            if value != reference and key not in _PER_DEVICE_FIELDS:
                 raise InputError(path, where,
                                  expected=f"{reference:g} (as {reference_where}: the four "
-                                          "chips share one profile and frame)",
+                                          "chip files are decoded with one configuration)",
                                  found=f"{value:g}")
 
 
