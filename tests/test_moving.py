@@ -318,3 +318,66 @@ def test_integrated_statistic_of_noise_stays_under_its_threshold():
         # the noise model holds: mean of the sum = K * H_12 (max of 12 Exp(1) per bin)
         assert np.mean(sums) == pytest.approx(n_window * _harmonic_number(12), rel=0.03)
         assert sums[allowed.any(axis=0)].max() < tau
+
+
+def _ranged(depth_m, azimuth_deg, confidence, *, window=(5.0, 150.0), label="car"):
+    obj = ObjectResult(1, label, "ok", depth_m=depth_m, azimuth_deg=azimuth_deg,
+                       confidence=confidence, monocular_depth_m=depth_m)
+    dense = np.array([[0.0, depth_m, 0.0], [0.5, depth_m + 1.0, 0.0]])
+    obj.points_m = dense
+    obj.diagnostics.update({"search_window_m": window, "dense_m": dense})
+    return obj
+
+
+def test_a_weak_static_depth_gives_way_to_the_mover_in_its_span():
+    from metamoran.fusion.association import DOPPLER_DEPTH_CONFIDENCE, STATIC_CONFIDENCE_KEPT
+
+    obj = _ranged(44.0, (-9.0, -7.0), STATIC_CONFIDENCE_KEPT - 0.2)
+    applied = apply_doppler_depths([obj], [_det(56.3, -8.3, snr_db=40.0)])
+    assert len(applied) == 1 and obj.status == "ok" and obj.depth_m == pytest.approx(56.3)
+    assert obj.confidence == DOPPLER_DEPTH_CONFIDENCE
+    assert "the static path, blind to movers, gave 44.00 m" in obj.notes[-1]
+    assert obj.diagnostics["static_choice"]["depth_m"] == 44.0
+    # the static depth image moved radially by the 12.3 m, its shape kept
+    np.testing.assert_allclose(np.linalg.norm(obj.points_m, axis=1),
+                               np.hypot([0.0, 0.5], [44.0, 45.0]) + 12.3)
+
+
+def test_a_confident_static_depth_or_a_detection_outside_the_window_is_kept():
+    from metamoran.fusion.association import STATIC_CONFIDENCE_KEPT
+
+    confident = _ranged(44.0, (-9.0, -7.0), STATIC_CONFIDENCE_KEPT)
+    outside = _ranged(44.0, (-9.0, -7.0), 0.3, window=(30.0, 50.0))
+    same = _ranged(55.0, (-9.0, -7.0), 0.3)  # within a car's extent: one reflector
+    for obj in (confident, outside, same):
+        before = obj.depth_m
+        assert apply_doppler_depths([obj], [_det(56.3, -8.3)]) == []
+        assert obj.depth_m == before and obj.notes == []
+
+
+def test_one_mover_several_doppler_lines_is_taken_by_one_object():
+    from metamoran.fusion.association import mover_groups
+
+    walker = [_det(50.0, 2.0, snr_db=20.0), _det(50.4, 2.3, snr_db=18.0),
+              _det(49.8, 1.9, snr_db=15.0)]
+    assert len(set(mover_groups(walker))) == 1
+    assert len(set(mover_groups([*walker, _det(60.0, 2.0)]))) == 2
+    first = ObjectResult(1, "person", "not_found", azimuth_deg=(1.5, 2.5))
+    second = ObjectResult(2, "car", "not_found", azimuth_deg=(1.0, 3.5))
+    applied = apply_doppler_depths([first, second], walker)
+    assert len(applied) == 1 and [first.status, second.status].count("ok") == 1
+
+
+@pytest.mark.slow
+def test_a_moving_car_in_view_is_ranged_by_doppler_not_by_the_clutter_behind():
+    from metamoran.fusion.pipeline import run_pipeline
+    from metamoran.sim.bundle import simulated_capture
+
+    capture = simulated_capture("long-range-moving", seed=41, index=0, image=False)
+    (truth,) = capture.truth
+    (obj,) = run_pipeline(capture).objects
+    assert truth.moving and obj.id == truth.id and obj.status == "ok"
+    static_m = obj.diagnostics["static_choice"]["depth_m"]
+    assert abs(static_m - truth.depth_m) > 5.0  # the zero-Doppler data holds no mover
+    assert abs(obj.depth_m - truth.depth_m) < 1.0
+    assert obj.notes[-1].startswith("depth from Doppler detection")

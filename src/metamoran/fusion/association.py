@@ -28,8 +28,11 @@ __all__ = [
     "MovingMatch",
     "azimuth_half_beamwidth_rad",
     "associate_moving",
+    "mover_groups",
     "doppler_depth_note",
     "apply_doppler_depths",
+    "DOPPLER_DEPTH_CONFIDENCE",
+    "STATIC_CONFIDENCE_KEPT",
 ]
 
 
@@ -62,6 +65,7 @@ def associate_moving(
     half_beamwidth_rad: float = math.radians(0.7),
     expected_depth_m: Sequence[float | None] | None = None,
     depth_tolerance: float = 0.5,
+    depth_windows_m: Sequence[tuple[float, float] | None] | None = None,
 ) -> list[MovingMatch]:
     """Match moving detections to instances whose azimuth spans they overlap.
 
@@ -83,23 +87,32 @@ def associate_moving(
     depth_tolerance : float
         Relative tolerance on ``expected_depth_m`` (monocular depth is off by tens of
         percent at long range; REFERENCE.md §3).
+    depth_windows_m : sequence of (float, float) or None, optional
+        Per instance, the depths it may lie at (its search window): a detection whose
+        range is outside is not matched to it.
 
     Returns
     -------
     list of MovingMatch
         At most one detection per instance and one instance per detection; pairs are
-        taken greedily, largest angular overlap first, then highest SNR.
+        taken greedily, largest angular overlap first, then highest SNR. A detection
+        taken also uses up the others of its mover (:func:`mover_groups`: a walker's
+        limbs give several Doppler lines at one range and azimuth), so a second
+        instance cannot take another line of the same mover.
     """
-    if expected_depth_m is not None and len(expected_depth_m) != len(spans_rad):
-        raise ValueError(
-            f"expected_depth_m has {len(expected_depth_m)} entries for {len(spans_rad)} spans"
-        )
+    for name, per_span in (("expected_depth_m", expected_depth_m),
+                           ("depth_windows_m", depth_windows_m)):
+        if per_span is not None and len(per_span) != len(spans_rad):
+            raise ValueError(f"{name} has {len(per_span)} entries for {len(spans_rad)} spans")
     candidates = []
     for i, (low, high) in enumerate(spans_rad):
         if not low <= high:
             raise ValueError(f"span {i} is not (min, max): {(low, high)}")
         expected = None if expected_depth_m is None else expected_depth_m[i]
+        window = None if depth_windows_m is None else depth_windows_m[i]
         for j, det in enumerate(detections):
+            if window is not None and not window[0] <= det.range_m <= window[1]:
+                continue
             overlap = _overlap(
                 (low, high),
                 (det.azimuth_rad - half_beamwidth_rad, det.azimuth_rad + half_beamwidth_rad),
@@ -113,14 +126,41 @@ def associate_moving(
                     continue
             candidates.append((depth_gap, -overlap, -det.snr_db, i, j, overlap))
     candidates.sort()
-    used_instances, used_detections, matches = set(), set(), []
+    group = mover_groups(detections, half_beamwidth_rad=half_beamwidth_rad)
+    used_instances, used_groups, matches = set(), set(), []
     for *_, i, j, overlap in candidates:
-        if i in used_instances or j in used_detections:
+        if i in used_instances or group[j] in used_groups:
             continue
         used_instances.add(i)
-        used_detections.add(j)
+        used_groups.add(group[j])
         matches.append(MovingMatch(instance_index=i, detection_index=j, overlap_rad=overlap))
     return sorted(matches, key=lambda m: m.instance_index)
+
+
+MOVER_RANGE_EXTENT_M = 2.5
+"""Detections this close in range (and within two half beamwidths in azimuth) are one
+mover's: half a car's length, over which its wheels and body give separate Doppler
+lines (the evaluation's ``MOVING_DEPTH_EXTENT_M`` for a car)."""
+
+
+def mover_groups(detections: Sequence[MovingDetection], *,
+                 half_beamwidth_rad: float = math.radians(0.7)) -> list[int]:
+    """Group label of each detection: the connected components of "within
+    :data:`MOVER_RANGE_EXTENT_M` in range and two half beamwidths in azimuth"."""
+    labels = list(range(len(detections)))
+
+    def root(k: int) -> int:
+        while labels[k] != k:
+            k = labels[k]
+        return k
+
+    for a, first in enumerate(detections):
+        for b in range(a + 1, len(detections)):
+            second = detections[b]
+            if (abs(first.range_m - second.range_m) <= MOVER_RANGE_EXTENT_M
+                    and abs(first.azimuth_rad - second.azimuth_rad) <= 2 * half_beamwidth_rad):
+                labels[root(b)] = root(a)
+    return [root(k) for k in range(len(detections))]
 
 
 def _overlap(a: tuple[float, float], b: tuple[float, float]) -> float:
@@ -128,13 +168,36 @@ def _overlap(a: tuple[float, float], b: tuple[float, float]) -> float:
     return min(a[1], b[1]) - max(a[0], b[0])
 
 
-def doppler_depth_note(detection: MovingDetection) -> str:
+def doppler_depth_note(detection: MovingDetection, *,
+                       static_depth_m: float | None = None) -> str:
     """The note an object gets when its depth comes from a Doppler detection."""
+    found = ("static path found no peak" if static_depth_m is None else
+             f"the static path, blind to movers, gave {static_depth_m:.2f} m")
     return (
         f"depth from Doppler detection: range {detection.range_m:.2f} m, "
         f"velocity {detection.velocity_mps:+.2f} m/s, SNR {detection.snr_db:.1f} dB "
-        "(static path found no peak)"
+        f"({found})"
     )
+
+
+DOPPLER_DEPTH_CONFIDENCE = 0.98
+"""``confidence`` of a depth taken from a Doppler detection: the share of such depths
+within :data:`~metamoran.fusion.confidence.GROSS_ERROR_M` of the truth, ``(k + 1) /
+(n + 2)`` = 47 / 48, over the 46 camera-segmented moving targets of the development
+seeds (``long-range-moving`` seeds 41-44, indices 0-17, 56-103 m; every one had a
+detection in its span within 2 m; notes/long-range.md, session 8). A static object
+that takes an unsegmented mover's range is not in that count."""
+
+STATIC_CONFIDENCE_KEPT = 0.9
+"""An ``ok`` static depth with at least this ``confidence`` is kept even with a moving
+detection in the object's span. Chosen on the development seeds (notes/long-range.md,
+session 8): below 0.9, 34 of the 40 wrong static depths of moving targets are replaced
+by their Doppler range; in constructed scenes with a walker 5 m behind each static
+target, on its line of sight, 6 of 34 right static depths are replaced by the walker's
+(0.85: 30 of 40 and 5 of 34; 0.95: 38 of 40 and 16 of 34)."""
+
+_DEPTHLESS_STATUSES = ("not_found", "occluded")
+"""Statuses of objects the static path gave no depth."""
 
 
 def apply_doppler_depths(
@@ -142,39 +205,83 @@ def apply_doppler_depths(
     detections: Sequence[MovingDetection],
     *,
     half_beamwidth_rad: float = math.radians(0.7),
+    static_confidence_kept: float = STATIC_CONFIDENCE_KEPT,
 ) -> list[MovingMatch]:
-    """Give camera objects that the static path could not range a Doppler depth.
+    """Give camera objects with a moving detection in their span its Doppler depth.
 
     Parameters
     ----------
     objects : list of ObjectResult
-        Objects of a fusion run (:mod:`metamoran.fusion.result`); only those with
-        status ``not_found`` and an ``azimuth_deg`` span are considered.
+        Objects of a fusion run (:mod:`metamoran.fusion.result`); those with an
+        ``azimuth_deg`` span and status ``not_found``, ``occluded``, or ``ok`` with a
+        ``confidence`` below ``static_confidence_kept`` are considered.
+        ``diagnostics["search_window_m"]`` (the depths the object may lie at), when
+        present, bounds the detections it can take; its monocular depth ranks
+        competing ones.
     detections : sequence of MovingDetection
     half_beamwidth_rad : float
         See :func:`associate_moving`.
+    static_confidence_kept : float
+        See :data:`STATIC_CONFIDENCE_KEPT` (1.01: every static depth may be replaced;
+        0: only objects without one, the rule before session 8).
 
     Returns
     -------
     list of MovingMatch
         The matches applied; ``instance_index`` indexes ``objects``. Each matched
-        object gets ``status = "ok"``, ``depth_m`` = the detection's range, its
-        position as a one-point depth image and a note (:func:`doppler_depth_note`).
+        object gets ``status = "ok"``, ``depth_m`` = the detection's range,
+        ``confidence`` = :data:`DOPPLER_DEPTH_CONFIDENCE`, a depth image (its static
+        one moved radially to the new depth, else the detection's position) and a
+        note (:func:`doppler_depth_note`). An object whose static depth lies within
+        its class's depth extent of the detection keeps it (the two are one
+        reflector) and is not listed.
+
+    Notes
+    -----
+    The static path ranges the zero-Doppler component of each channel, the mean over
+    a frame's loops (:func:`metamoran.fusion.template.static_channel_data`). A moving
+    object's return changes phase from loop to loop and cancels in that mean, so its
+    static depth, where there is one, belongs to another reflector in its span: the
+    Doppler detection in the span is the object (paper Sec. 4.3). A static object
+    with an unsegmented mover in its span and search window cannot be told from a
+    moving one this way; a confident static depth is therefore kept
+    (:data:`STATIC_CONFIDENCE_KEPT`, with both sides of the trade measured).
     """
-    candidates = [
-        i for i, obj in enumerate(objects)
-        if obj.status == "not_found" and obj.azimuth_deg is not None
-    ]
+    from .contour import CLASS_EXTENT_M
+
+    candidates = [i for i, obj in enumerate(objects) if obj.azimuth_deg is not None
+                  and (obj.status in _DEPTHLESS_STATUSES
+                       or (obj.status == "ok" and obj.confidence < static_confidence_kept))]
     spans = [tuple(math.radians(a) for a in objects[i].azimuth_deg) for i in candidates]
-    matches = associate_moving(detections, spans, half_beamwidth_rad=half_beamwidth_rad)
+    matches = associate_moving(
+        detections, spans, half_beamwidth_rad=half_beamwidth_rad,
+        expected_depth_m=[objects[i].monocular_depth_m for i in candidates],
+        depth_tolerance=math.inf,
+        depth_windows_m=[objects[i].diagnostics.get("search_window_m") for i in candidates])
     applied = []
     for match in matches:
         index = candidates[match.instance_index]
         det = detections[match.detection_index]
         obj = objects[index]
-        obj.status = "ok"
-        obj.depth_m = float(det.range_m)
-        obj.points_m = det.position_m[None, :]
-        obj.notes.append(doppler_depth_note(det))
+        static_m = obj.depth_m if obj.status == "ok" else None
+        if static_m is not None and abs(static_m - det.range_m) <= CLASS_EXTENT_M.get(
+                obj.label, 1.0):
+            continue
+        obj.diagnostics["static_choice"] = {"status": obj.status, "depth_m": static_m,
+                                            "confidence": obj.confidence}
+        obj.points_m = _moved_depth_image(obj, det, static_m)
+        obj.status, obj.depth_m = "ok", float(det.range_m)
+        obj.confidence = DOPPLER_DEPTH_CONFIDENCE
+        obj.notes.append(doppler_depth_note(det, static_depth_m=static_m))
         applied.append(MovingMatch(index, match.detection_index, match.overlap_rad))
     return applied
+
+
+def _moved_depth_image(obj, detection: MovingDetection, static_m: float | None) -> np.ndarray:
+    """The object's monocular-shape points moved radially from its static depth to the
+    detection's range (ShiftByDepth, Algorithm 1), or the detection's position alone."""
+    dense = obj.diagnostics.get("dense_m")
+    if static_m is None or dense is None or not len(dense):
+        return detection.position_m[None, :]
+    ranges = np.linalg.norm(dense, axis=1)
+    return dense * ((ranges + detection.range_m - static_m) / ranges)[:, None]

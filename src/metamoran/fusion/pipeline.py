@@ -449,6 +449,7 @@ def _range_object(
     span_bounds = _span_bounds(capture, target, occlusion) if options.size_prior else None
     result.diagnostics["span_bounds_m"] = span_bounds
     grid = _search_grid(config, contour, options, span_bounds=span_bounds)
+    result.diagnostics["search_window_m"] = (float(grid[0]), float(grid[-1]))
     if span_bounds is not None:
         mono_grid = _search_grid(config, contour, options)
         if mono_grid[0] != grid[0] or mono_grid[-1] != grid[-1]:
