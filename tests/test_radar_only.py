@@ -203,3 +203,21 @@ def test_run_radar_only_hook_returns_labelled_results(tmp_path):
     assert result.id == 1 and result.status == "ok" and result.label == CAR
     assert abs(result.depth_m - nearest_m) < 0.1
     assert result.points_m.shape[1] == 3 and len(result.points_m) >= 3
+
+
+@pytest.mark.slow
+def test_radar_only_objects_stay_within_the_classifier_range():
+    """A long-range scene whose far target the segmentation missed falls back to
+    radar-only mode; its facades and poles at ~90 m are not labelled person/sign."""
+    from metamoran.fusion.pipeline import run_pipeline
+    from metamoran.fusion.radar_only import load_radar_only_classifier, radar_only_range_m
+    from metamoran.sim.bundle import simulated_capture
+
+    capture = simulated_capture("long-range-moving", seed=41, index=3, image=False)
+    result = run_pipeline(capture)
+    reach_m = radar_only_range_m(load_radar_only_classifier())
+    assert result.mode == "radar_only" and reach_m == pytest.approx(21.5)
+    assert result.diagnostics["radar_only_range_m"] == reach_m
+    assert all(obj.depth_m <= reach_m for obj in result.objects)
+    truth_m = capture.truth[0].depth_m
+    assert any(abs(m["range_m"] - truth_m) < 2.0 for m in result.moving)  # still found

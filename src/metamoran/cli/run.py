@@ -86,7 +86,10 @@ def command(capture: Path, out_dir: Path, object_ids: str | None, coherent: bool
     )
     result = run_pipeline(loaded, options=options, progress=progress)
     if result.mode == "radar_only":
-        progress(f"radar-only mode: {result.diagnostics.get('radar_only_reason')}")
+        reach = result.diagnostics.get("radar_only_range_m")
+        progress(f"radar-only mode: {result.diagnostics.get('radar_only_reason')}"
+                 + (f"; static objects to {reach:.1f} m (the classifier's range), movers "
+                    "at any range" if reach else ""))
     with atomic_files_into(out_dir, owned_names=("result.json", *FIGURE_NAMES),
                            last_names=("result.json",)) as tmp:
         write_result(tmp / "result.json", result)

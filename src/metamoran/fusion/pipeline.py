@@ -926,6 +926,9 @@ def _radar_only(capture: Capture, cube: np.ndarray, timer: _Timer, start: float,
         moving = _moving(capture, cube)
     timer.timing["total"] = time.perf_counter() - start
     notes = {"radar_only_reason": reason}
+    if module is not None:
+        notes["radar_only_range_m"] = module.radar_only_range_m(
+            module.load_radar_only_classifier())
     if module is None:
         notes["note"] = "metamoran.fusion.radar_only not installed"
     return PipelineResult("radar_only", objects, moving, timer.timing, diagnostics=notes)

@@ -51,6 +51,7 @@ __all__ = [
     "load_radar_only_classifier",
     "radar_only_objects",
     "radar_only_objects_from_cube",
+    "radar_only_range_m",
     "run_radar_only",
 ]
 
@@ -319,7 +320,9 @@ def radar_only_objects(
         ``"default"`` loads the packaged thresholds; ``None`` leaves labels empty
         (used when learning the thresholds).
     **options
-        Passed to :func:`radar_only_objects_from_cube`.
+        Passed to :func:`radar_only_objects_from_cube`. Without ``max_range_m``, a
+        classifier bounds the range to the one it was learned over
+        (:func:`radar_only_range_m`).
 
     Returns
     -------
@@ -329,6 +332,8 @@ def radar_only_objects(
     cube = capture.radar_cube() if cube is None else cube
     if isinstance(classifier, str):
         classifier = load_radar_only_classifier()
+    if classifier is not None:
+        options.setdefault("max_range_m", radar_only_range_m(classifier))
     return radar_only_objects_from_cube(
         cube, capture.config, capture.array, classifier=classifier, **options
     )
@@ -640,6 +645,15 @@ def _make_object(
 
 
 # --- pipeline hook ------------------------------------------------------------------------
+
+
+def radar_only_range_m(classifier: RadarOnlyClassifier) -> float:
+    """The farthest range the classifier's thresholds were learned for, metres (its last
+    bucket's edge; the paper's radar-only mode is for clutter-free scenes at 0-20 m,
+    Sec. 6.2). Beyond it a box of clutter would be labelled by extrapolated thresholds:
+    facades and poles at 90 m became "person/sign" objects on ``long-range-moving``
+    scenes whose far target the segmentation missed."""
+    return float(classifier.range_edges_m[-1])
 
 
 def run_radar_only(
