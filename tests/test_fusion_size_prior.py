@@ -66,6 +66,7 @@ def test_bounds_reject_bad_input_and_unknown_classes():
 class _Contour:
     def __init__(self, reference_range_m):
         self.reference_range_m = reference_range_m
+        self.monocular_known = True
 
 
 def test_search_grid_takes_the_floor_and_extends_to_a_finite_ceiling():
