@@ -160,3 +160,15 @@ def test_sigterm_while_writing_removes_the_temporary_output(bundle, tmp_path, mo
     assert (out / "result.json").read_text() == "previous"
     assert sorted(p.name for p in tmp_path.iterdir()) == ["o"]
     assert signal.getsignal(signal.SIGTERM) is before
+
+
+def test_a_broken_truth_file_does_not_stop_a_run(bundle, tmp_path, capsys):
+    import shutil
+
+    path, _ = bundle
+    own = tmp_path / "capture"
+    shutil.copytree(path, own)
+    (own / "truth.json").write_text("{not json")
+    doc = _result_of(own, tmp_path / "o", "--objects", "1")
+    assert doc["objects"][0]["status"] == "ok"
+    assert "ground truth ignored: " in capsys.readouterr().err

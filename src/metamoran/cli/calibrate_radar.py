@@ -57,7 +57,7 @@ def command(
             )
         from ..io.capture import load_capture  # the capture reader pulls in the MMWCAS reader
 
-        capture = load_capture(source)
+        capture = load_capture(source, truth=False)
         index = capture.frame_index if frame_index is None else frame_index
         if not 0 <= index < capture.frames.n_frames:
             raise InputError(
@@ -65,7 +65,7 @@ def command(
             )
         calibration = estimate_calibration(
             capture.frames.frame(index), capture.config,
-            target_range_m=target_range_m, interp=interp,
+            target_range_m=target_range_m, interp=interp, source=source,
         )
     else:
         raise InputError(source, "calibration source", expected="capture directory or .mat",

@@ -42,7 +42,7 @@ def command(capture: Path, frame_index: int | None, as_json: bool, plot_path: Pa
     from ..io.capture import load_capture
     from ..radar.detect import detect_targets
 
-    loaded = load_capture(capture)
+    loaded = load_capture(capture, truth=False)
     try:
         loaded.array.azimuth_ula()
     except ValueError as exc:

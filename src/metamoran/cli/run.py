@@ -49,7 +49,6 @@ def command(capture: Path, out_dir: Path, object_ids: str | None, coherent: bool
     from ..fusion.result import write_result
     from ..fusion.weak import load_bounds
     from ..io.atomic import atomic_files_into, check_output_directory
-    from ..io.capture import load_capture
 
     def progress(message: str) -> None:
         click.echo(f"metamoran run: {message}", err=True)
@@ -62,21 +61,21 @@ def command(capture: Path, out_dir: Path, object_ids: str | None, coherent: bool
             raise InputError(None, "--objects", expected="comma-separated integers",
                              found=object_ids) from None
     check_output_directory(out_dir)  # before the work, not after it
-    loaded = load_capture(capture)
-    if loaded.segmentation is None and segmenter_dir is not None:
+    loaded = _load_without_bad_truth(capture, progress)
+    if loaded.segmentation is None and segmenter_dir is not None and loaded.image is not None:
         from ..vision.capture import segment_capture
         from ..vision.registry import load_segmenter
 
         progress("segmenting the camera image")
         segment_capture(capture, load_segmenter(segmenter_dir))
-        loaded = load_capture(capture)
-    if loaded.mono_depth_m is None and depth_dir is not None:
+        loaded = _load_without_bad_truth(capture, progress)
+    if loaded.mono_depth_m is None and depth_dir is not None and loaded.image is not None:
         from ..vision.capture import estimate_capture_depth
         from ..vision.registry import load_depth_estimator
 
         progress("estimating monocular depth")
         estimate_capture_depth(capture, load_depth_estimator(depth_dir))
-        loaded = load_capture(capture)
+        loaded = _load_without_bad_truth(capture, progress)
     _check_object_ids(ids, loaded)
     options = PipelineOptions(
         object_ids=ids, coherent=coherent, cancel_clutter=not no_clutter,
@@ -114,3 +113,18 @@ def _check_object_ids(ids: tuple[int, ...] | None, capture) -> None:
         raise InputError(None, "--objects", expected=f"instance ids of the segmentation "
                          f"({', '.join(map(str, known)) or 'none'})",
                          found=", ".join(map(str, unknown)))
+
+
+def _load_without_bad_truth(capture: Path, progress):
+    """The capture, its ground truth (shown in the figures) left out with a warning
+    when it cannot be read: truth.json is for evaluation only (CAPTURE_FORMAT.md), so
+    a broken one must not stop a run."""
+    from ..errors import InputError
+    from ..io.capture import load_capture
+
+    try:
+        return load_capture(capture)
+    except InputError as exc:
+        without = load_capture(capture, truth=False)  # re-raises what is not the truth's
+        progress(f"ground truth ignored: {exc}")
+        return without
