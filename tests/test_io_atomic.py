@@ -125,3 +125,18 @@ def test_output_directory_under_a_file_is_an_input_error(tmp_path):
             atomic_directory(tmp_path / "afile" / "sub"):
         pass
     assert check_output_directory(".") == Path.cwd()
+
+
+def test_a_refused_temporary_folder_names_the_output(tmp_path, monkeypatch):
+    import tempfile
+
+    from metamoran.io.atomic import atomic_files_into
+
+    def refused(**kwargs):
+        raise PermissionError(13, "Permission denied", str(tmp_path / ".out.x.tmp"))
+
+    monkeypatch.setattr(tempfile, "mkdtemp", refused)
+    with pytest.raises(InputError, match=r"/out: output directory \(expected a folder that "
+                       r"can be created, found Permission denied\)"), \
+            atomic_files_into(tmp_path / "out"):
+        pass

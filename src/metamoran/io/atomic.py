@@ -165,8 +165,13 @@ def _folder_beside(final_dir: str | PathLike) -> tuple[Path, Path]:
     """``final_dir`` checked and made absolute, and a fresh hidden temporary folder
     beside it (same file system) with a plain ``mkdir``'s permissions."""
     final = check_output_directory(final_dir)
-    final.parent.mkdir(parents=True, exist_ok=True)
-    tmp = Path(tempfile.mkdtemp(dir=final.parent, prefix=f".{final.name}.", suffix=".tmp"))
+    try:
+        final.parent.mkdir(parents=True, exist_ok=True)
+        tmp = Path(tempfile.mkdtemp(dir=final.parent, prefix=f".{final.name}.",
+                                    suffix=".tmp"))
+    except OSError as exc:  # the message names the output, not the temporary name
+        raise InputError(final, "output directory", expected="a folder that can be created",
+                         found=exc.strerror or str(exc)) from None
     os.chmod(tmp, 0o777 & ~_umask())
     return final, tmp
 
