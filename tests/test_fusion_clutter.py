@@ -93,7 +93,7 @@ def _clean_region_threshold():
 
 
 def test_fast_clean_equals_literal_one_cycle():
-    """One cycle (16 peaks): the same peaks, refined to the same points.
+    """One cycle (the 3 strong reflectors): the same peaks, refined to the same points.
 
     The literal refinement reads a complex64 FFT, whose rounding (~1e-7 of the
     spectrum's maximum) is the tolerance: a peak of amplitude a moves by about
@@ -105,7 +105,7 @@ def test_fast_clean_equals_literal_one_cycle():
                   threshold=threshold, max_cycles=1)
     fast = cancel_peaks(samples, config, channels, **kwargs)
     literal = cancel_peaks_literal(samples, config, channels, **kwargs)
-    assert len(literal.components) == len(fast.components) == 16
+    assert len(literal.components) == len(fast.components) == 3
     strongest = max(abs(c.amplitude) for c in literal.components)
     cell_m = config.range_resolution_m / 2  # the heatmap's range step
     for a, b in zip(fast.components, literal.components, strict=True):
@@ -128,7 +128,7 @@ def test_fast_clean_equals_literal():
                   threshold=threshold, max_cycles=12)
     fast = cancel_peaks(samples, config, channels, **kwargs)
     literal = cancel_peaks_literal(samples, config, channels, **kwargs)
-    assert len(literal.components) > 32  # several cycles of several peaks
+    assert len(literal.components) >= 12 and literal.n_cycles > 2  # several cycles
     assert (fast.n_cycles, fast.stop_reason) == (literal.n_cycles, literal.stop_reason)
     assert len(fast.components) == len(literal.components)
     strongest = max(abs(c.amplitude) for c in literal.components)
@@ -335,3 +335,22 @@ def test_strongest_separated_fast_equals_literal():
             for dynamic_range_db in (3.0, 20.0, 200.0):
                 assert (_strongest_separated_fast(magnitude, r_idx, u_idx, k, dynamic_range_db)
                         == _strongest_separated(magnitude, r_idx, u_idx, k, dynamic_range_db))
+
+
+def test_heatmap_beamforms_the_whole_86_element_ula_left_to_right():
+    array = mmwcas_array()
+    channels = elevation_zero_channels(array)
+    elements = ula_elements(channels, array.element_spacing_m)
+    pitches = channels.virtual_x_m[elements] / array.element_spacing_m
+    assert len(elements) == 86  # half-integer pitches: merged pairs kept 68 before
+    np.testing.assert_allclose(np.diff(pitches), 1.0, atol=1e-9)  # the taper's order
+    # a point target: Hann-tapered azimuth sidelobes at its range (measured -28.4 dB at
+    # 3.2 deg, against -8.5 dB with the 68 merged elements in channel order)
+    config = preset("range-60m").with_(n_samples=256, n_loops=1)
+    cube = point_target_cube(config, array, [PointTarget((4.0, 30.0, 0.0), 0.0, 1.0)])
+    heatmap = range_azimuth_heatmap(static_channel_data(cube, channels), config, channels,
+                                    element_spacing_m=array.element_spacing_m)
+    row = np.argmin(np.abs(heatmap.range_m - np.hypot(4.0, 30.0)))
+    cut_db = 20 * np.log10(heatmap.magnitude[row] / heatmap.magnitude[row].max())
+    main = np.abs(heatmap.azimuth_rad - np.arctan2(4.0, 30.0)) < np.radians(3.0)
+    assert cut_db[~main].max() < -25.0

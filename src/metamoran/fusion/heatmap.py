@@ -56,10 +56,19 @@ class Heatmap:
 
 
 def ula_elements(channels: ChannelSet, element_spacing_m: float) -> np.ndarray:
-    """Index into ``channels`` of one channel per unique virtual azimuth position."""
-    grid = np.rint(channels.virtual_x_m / element_spacing_m).astype(int)
-    _, first = np.unique(grid, return_index=True)
-    return np.sort(first)
+    """Index into ``channels`` of one channel per unique virtual azimuth position, left
+    to right (the order the azimuth taper is laid over).
+
+    Positions are counted in pitches from the leftmost one, as
+    :meth:`metamoran.radar.array.AntennaArray.virtual_grid_index` does: the MMWCAS
+    virtual array is centred on the origin, so its positions are half-integer pitches,
+    and rounding them directly (half to even) merged neighbours, keeping 68 of the 86
+    elements, in channel order rather than left to right (fixed in session 8).
+    """
+    x = np.asarray(channels.virtual_x_m, dtype=np.float64) / element_spacing_m
+    grid = np.rint(x - x.min()).astype(int)
+    _, first = np.unique(grid, return_index=True)  # sorted by grid position
+    return first
 
 
 def range_azimuth_heatmap(
