@@ -213,3 +213,15 @@ def test_a_bystander_scene_scores_its_uncut_bystanders():
              and inst.mask.any() and not mask_cut_by_frame(inst.mask)}
     assert uncut and {b["id"] for b in record["bystanders"]} == uncut
     assert all(0.0 <= b["visible_fraction"] <= 1.0 for b in record["bystanders"])
+
+
+def test_a_depth_scene_in_radar_only_mode_scores_no_radar_object_as_the_target():
+    """The segmentation missed this scene's person (10 m, behind a cart): the pipeline
+    runs radar-only, whose object 1 is the strongest radar cluster, not instance 1."""
+    from metamoran.eval.scene import RADAR_ONLY_STATUS, evaluate_scene
+
+    record = evaluate_scene({"scenario": "depth-plos", "seed": 0, "index": 58})
+    assert record["mode"] == "radar_only"
+    (obj,) = record["objects"]
+    assert obj["status"] == RADAR_ONLY_STATUS
+    assert obj["depth_m"].get("metamoran") is None and obj["depth_error_m"] == {}

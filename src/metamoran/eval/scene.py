@@ -266,12 +266,22 @@ def _score_depth(capture: Capture, *, bystanders: tuple[ObjectTruth, ...] | None
     return record
 
 
+RADAR_ONLY_STATUS = "radar_only"
+"""Status of a depth scene's object when the pipeline fell back to radar-only mode (the
+camera failed, e.g. the segmentation missed the object): radar-only objects are
+numbered by the radar, strongest first, and carry no camera identity, so none is the
+object's result (matching them by id scored a lamp post at 10 m as a person at 58 m)."""
+
+
 def _score_objects(capture: Capture, truths, result, ground_z_m: float) -> list[dict]:
-    by_id = {obj.id: obj for obj in result.objects}
+    camera_ids = result.mode != "radar_only"
+    by_id = {obj.id: obj for obj in result.objects} if camera_ids else {}
     passband_m = capture.config.if_passband_range_m
     scored = []
     for truth in truths:
         entry = _score_object(capture, truth, by_id.get(truth.id), ground_z_m)
+        if not camera_ids:
+            entry["status"] = RADAR_ONLY_STATUS
         visible = truth.extra.get("visible_fraction")
         entry.update(beyond_passband=bool(truth.depth_m > passband_m),
                      visible_fraction=None if visible is None else float(visible))
