@@ -180,21 +180,22 @@ def doppler_depth_note(detection: MovingDetection, *,
     )
 
 
-DOPPLER_DEPTH_CONFIDENCE = 0.98
-"""``confidence`` of a depth taken from a Doppler detection: the share of such depths
+DOPPLER_DEPTH_CONFIDENCE = 0.95
+"""``confidence`` of a depth taken from a Doppler detection: the share of those depths
 within :data:`~metamoran.fusion.confidence.GROSS_ERROR_M` of the truth, ``(k + 1) /
-(n + 2)`` = 47 / 48, over the 46 camera-segmented moving targets of the development
-seeds (``long-range-moving`` seeds 41-44, indices 0-17, 56-103 m; every one had a
-detection in its span within 2 m; notes/long-range.md, session 8). A static object
-that takes an unsegmented mover's range is not in that count."""
+(n + 2)`` = 35 / 37, over the camera-segmented moving targets of the development seeds
+that the rule gave a Doppler depth (``long-range-moving`` seeds 41-44, indices 0-17,
+56-103 m: 34 of 35; notes/long-range.md, session 8). A static object that takes an
+unsegmented mover's range is not in that count."""
 
 STATIC_CONFIDENCE_KEPT = 0.9
 """An ``ok`` static depth with at least this ``confidence`` is kept even with a moving
 detection in the object's span. Chosen on the development seeds (notes/long-range.md,
-session 8): below 0.9, 34 of the 40 wrong static depths of moving targets are replaced
-by their Doppler range; in constructed scenes with a walker 5 m behind each static
-target, on its line of sight, 6 of 34 right static depths are replaced by the walker's
-(0.85: 30 of 40 and 5 of 34; 0.95: 38 of 40 and 16 of 34)."""
+session 8). With the final code there: 42 of 46 segmented moving targets had a wrong
+static depth, 35 were replaced by their Doppler range and 37 of 46 end within 2 m; in
+constructed scenes with a walker 5 m behind each static target, on its line of sight,
+6 of 35 right static depths are replaced by the walker's. (Before the heatmap fix, 0.85
+traded 30 of 40 fixed for 5 of 34 lost, 0.9 34 for 6, 0.95 38 for 16.)"""
 
 _DEPTHLESS_STATUSES = ("not_found", "occluded")
 """Statuses of objects the static path gave no depth."""
