@@ -2,9 +2,11 @@
 
 Runs a stratified subset of the ``paper`` suite (16 scenes by default, environment
 variable ``METAMORAN_BENCH_EVAL_SCENES``; every scenario is represented from 7 scenes
-on) on a 2-process ``LocalCluster`` in a fresh cache, and reports:
+on) on a 2-process ``LocalCluster`` in a fresh cache, each worker first evaluating
+one warm-up scene (:data:`WARM_UP_SPEC`, not timed per scene), and reports:
 
-- ``median_s``: wall seconds per scene of the whole run (cluster start-up included);
+- ``median_s``: wall seconds per scene of the whole run (cluster start-up and warm-up
+  included);
 - ``projected_full_suite_s``: the whole suite's wall time on 2 workers
   (:func:`metamoran.eval.report.project_full_suite`: per-scenario mean scene time times
   the suite's scene counts), against the 10-minute target, and
@@ -32,6 +34,11 @@ from metamoran.eval.suite import interleave_strata, paper_suite, stratified_subs
 
 N_SCENES = int(os.environ.get("METAMORAN_BENCH_EVAL_SCENES", "16"))
 WORKERS = 2
+WARM_UP_SPEC = {"scenario": "depth-plos", "seed": 97, "index": 4}
+"""Scene each worker evaluates before the timed ones: a depth scene that ranges every
+object (camera, clutter, fusion, bystander truth) on a seed the suite does not use, so
+the first timed scene on a worker does not carry its imports and first-call costs (over
+16 scenes those were projected onto whole scenarios)."""
 TARGET_FULL_SUITE_S = 600.0
 """Target: the whole ``paper`` suite in 10 minutes on this 2-core machine (issue 6)."""
 
@@ -41,7 +48,7 @@ def run() -> list[dict]:
     with tempfile.TemporaryDirectory(prefix="bench-eval-") as cache:  # fresh: no hits
         cpu_start, start = time.process_time(), time.perf_counter()
         outcomes = run_scenes(specs, evaluate_scene, cache, workers=WORKERS, progress=False,
-                              version="bench")
+                              version="bench", warm_up_spec=WARM_UP_SPEC)
         wall_s = time.perf_counter() - start
         driver_cpu_s = time.process_time() - cpu_start
     records = [o.result for o in outcomes if o.ok]

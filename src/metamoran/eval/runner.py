@@ -208,6 +208,7 @@ def run_scenes(
     scheduler: str | None = None,
     progress: bool = True,
     version: str | None = None,
+    warm_up_spec: dict | None = None,
 ) -> list[SceneOutcome]:
     """Evaluate every scene spec on Dask, reusing cached results.
 
@@ -231,6 +232,11 @@ def run_scenes(
     version : str, optional
         Code version in the cache key (default :func:`code_version`: the sources and
         data the scene code imports, so unrelated edits keep the cache).
+    warm_up_spec : dict, optional
+        A scene every worker evaluates once, neither stored nor returned, before the
+        scenes of ``specs``: their per-scene timings then leave out each worker's
+        imports and first-call costs (what a benchmark projecting the whole suite from
+        a few scenes wants; the suite pays them once per worker).
 
     Returns
     -------
@@ -267,6 +273,8 @@ def run_scenes(
                                        dashboard_address=None, env=WORKER_THREAD_ENV)
             client = Client(cluster)
         try:
+            if warm_up_spec is not None:
+                client.run(evaluate, warm_up_spec)
             futures = {
                 client.submit(_evaluate_and_store, evaluate, spec, str(path), pure=False): i
                 for i, spec, path in pending
