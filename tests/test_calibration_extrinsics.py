@@ -169,5 +169,11 @@ def test_pairs_json_and_extrinsics_json(tmp_path, runs_with_heights):
     np.testing.assert_allclose(extrinsics.rotation, runs_with_heights[0].rotation)
     doc["pairs"][2]["pixel_uv"] = [1.0]
     path.write_text(json.dumps(doc))
-    with pytest.raises(InputError, match=r"pairs\[2\]\.pixel_uv"):
+    with pytest.raises(InputError, match=r"pairs\[2\]\.pixel_uv \(expected \[u, v\], found "
+                       r"array \[1\.0\]\)"):
+        read_pairs_json(path)
+    doc["pairs"][1]["range_m"] = "12"  # a string is shown as it is in the file
+    path.write_text(json.dumps(doc))
+    with pytest.raises(InputError, match=r"pairs\[1\]\.range_m \(expected number, found "
+                       r"string '12'\)"):
         read_pairs_json(path)

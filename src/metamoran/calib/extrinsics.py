@@ -46,6 +46,7 @@ from ..errors import InputError
 from ..io.atomic import atomic_write_json
 from ..io.json_fields import (
     check_rotation,
+    describe_json_value,
     float_array,
     is_finite_number,
     read_json,
@@ -496,20 +497,23 @@ def read_pairs_json(path: str | PathLike) -> ReflectorPairs:
                "height_m": []}
     for index, item in enumerate(items):
         if not isinstance(item, dict):
-            raise InputError(path, f"pairs[{index}]", expected="object", found=item)
+            raise InputError(path, f"pairs[{index}]", expected="object",
+                             found=describe_json_value(item))
         for key in ("range_m", "azimuth_deg", "elevation_deg"):
             value = item.get(key)
             if not is_finite_number(value):
-                raise InputError(path, f"pairs[{index}].{key}", expected="number", found=value)
+                raise InputError(path, f"pairs[{index}].{key}", expected="number",
+                                 found=describe_json_value(value))
             columns[key].append(float(value))
         uv = item.get("pixel_uv")
         if not (isinstance(uv, list) and len(uv) == 2 and all(is_finite_number(x) for x in uv)):
-            raise InputError(path, f"pairs[{index}].pixel_uv", expected="[u, v]", found=uv)
+            raise InputError(path, f"pairs[{index}].pixel_uv", expected="[u, v]",
+                             found=describe_json_value(uv))
         columns["pixel_uv"].append([float(x) for x in uv])
         height = item.get("height_m")
         if height is not None and not is_finite_number(height):
             raise InputError(path, f"pairs[{index}].height_m", expected="number or absent",
-                             found=height)
+                             found=describe_json_value(height))
         columns["height_m"].append(math.nan if height is None else float(height))
         if columns["range_m"][-1] <= 0:
             raise InputError(path, f"pairs[{index}].range_m", expected="> 0",
