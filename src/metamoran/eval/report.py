@@ -420,7 +420,8 @@ def project_full_suite(records: list[dict], *, suite: str = "paper",
         if not measured:
             measured = measured_by_scenario.get(scenario)
             if not measured:
-                unmeasured += [] if scenario in unmeasured else [scenario]
+                if scenario not in unmeasured:  # both of its groups reach here
+                    unmeasured.append(scenario)
                 continue
             approximated.append(f"{scenario} ({'every object' if every_object else 'targets'})")
         timings = [_stage_timing(r.get("timing_s", {})) for r in measured]
