@@ -60,6 +60,11 @@ def test_small_subset_covers_distinct_scenarios_and_whole_suite_is_identity():
     specs = paper_suite()
     subset = stratified_subset(specs, 4)
     assert len({s["scenario"] for s in subset}) == 4
+    # each stratum's middle scene, not its first (its nearest distance, first angle)
+    strata = strata_of(specs)
+    for s in subset:
+        members = [specs[i]["index"] for i in strata[s["stratum"]]]
+        assert s["index"] == members[len(members) // 2]
     assert stratified_subset(specs, 10_000) == specs
     with pytest.raises(ValueError):
         stratified_subset(specs, 0)

@@ -180,10 +180,19 @@ def stratified_subset(specs: Sequence[dict], n_scenes: int) -> list[dict]:
     list of dict
         In the suite's order. Every stratum gets one scene; the rest are shared in
         proportion to stratum size (largest remainders), and within a stratum the
-        scenes are spread evenly over its indices (so distances and angles that cycle
-        with the index are covered). With fewer scenes than strata, one scene from each
-        of the first ``n_scenes`` strata taken round-robin over scenarios (the part of
-        the stratum before ``/``), so as many scenarios as possible are represented.
+        scenes are spread evenly over its indices, each the middle member of its share
+        (so distances and angles that cycle with the index are covered). With fewer
+        scenes than strata, the middle scene of each of the first ``n_scenes`` strata
+        taken round-robin over scenarios (the part of the stratum before ``/``), so as
+        many scenarios as possible are represented.
+
+    Notes
+    -----
+    Middle members, not first ones: a stratum's first scene is its nearest distance or
+    first angle, and its cost is not the stratum's. Projected from the 398 scene times
+    of one full run (session 8, ``notes/eval.md`` session 9), the first members of a
+    16-scene subset gave 477 s for a suite whose own records give 308 s; the middle
+    members give 367 s.
 
     Raises
     ------
@@ -198,7 +207,7 @@ def stratified_subset(specs: Sequence[dict], n_scenes: int) -> list[dict]:
     groups = strata_of(specs)
     if n_scenes < len(groups):
         picked = _round_robin_strata(list(groups))[:n_scenes]
-        return [specs[i] for i in sorted(groups[name][0] for name in picked)]
+        return [specs[i] for i in sorted(_spread(groups[name], 1)[0] for name in picked)]
     quota = _allocate(n_scenes, {k: len(v) for k, v in groups.items()})
     chosen = []
     for name, members in groups.items():
@@ -241,8 +250,9 @@ def _allocate(total: int, sizes: dict[str, int]) -> dict[str, int]:
 
 
 def _spread(members: list[int], count: int) -> list[int]:
-    """``count`` members evenly spaced over the list (the first always included)."""
+    """``count`` members evenly spaced over the list: the list cut into ``count`` equal
+    shares, the middle member of each."""
     if count >= len(members):
         return list(members)
     step = len(members) / count
-    return [members[int(k * step)] for k in range(count)]
+    return [members[int((k + 0.5) * step)] for k in range(count)]
