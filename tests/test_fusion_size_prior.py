@@ -143,3 +143,28 @@ def test_p_of_d_beyond_the_size_ceiling_is_set_aside_but_never_all_of_it():
     assert _within_ceiling(d, power, np.inf) == (power, False)
     assert _within_ceiling(d, power, 70.0)[1] is False  # nothing beyond
     assert _within_ceiling(d, power, 4.0)[1] is False  # nothing would be left
+
+
+def test_an_object_whose_size_floor_is_beyond_the_search_reach_is_not_found():
+    """A whole car whose mask span puts it beyond the farthest depth searched cannot be
+    in any window: ``not_found`` with a note, not the depth of a nearer reflector (the
+    whole-range fallback used to take one). Just inside the reach it is searched."""
+    from metamoran.fusion.pipeline import run_pipeline
+    from metamoran.sim.bundle import simulated_capture
+
+    capture = simulated_capture("long-range-static", seed=5, index=4, image=False)
+    (truth,) = capture.truth
+
+    def ranged(max_depth_m):
+        options = PipelineOptions(object_ids=(truth.id,), max_depth_m=max_depth_m)
+        (obj,) = run_pipeline(capture, options=options).objects
+        return obj
+
+    floor_m = ranged(None).diagnostics["span_bounds_m"][0]
+    assert 0.0 < floor_m < truth.depth_m
+    beyond = ranged(0.9 * floor_m)
+    assert beyond.status == "not_found" and beyond.depth_m is None
+    assert any("not searched" in note for note in beyond.notes)
+    inside = ranged(floor_m + 2.0)
+    assert not any("not searched" in note for note in inside.notes)
+    assert inside.diagnostics["search_window_m"][0] >= floor_m - 0.01

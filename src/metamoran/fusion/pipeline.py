@@ -448,6 +448,13 @@ def _range_object(
                                                   options)
     span_bounds = _span_bounds(capture, target, occlusion) if options.size_prior else None
     result.diagnostics["span_bounds_m"] = span_bounds
+    reach_m = _search_reach_m(config, options)
+    if span_bounds is not None and span_bounds[0] > reach_m:
+        result.notes.append(
+            f"a whole {inst.label} spanning {np.degrees(target.span.width_rad):.2f} deg lies "
+            f"at {span_bounds[0]:.2f} m or farther, beyond the {reach_m:.2f} m this "
+            "configuration ranges: not searched")
+        return result
     grid = _search_grid(config, contour, options, span_bounds=span_bounds)
     result.diagnostics["search_window_m"] = (float(grid[0]), float(grid[-1]))
     if span_bounds is not None:
@@ -709,6 +716,19 @@ monocular median depth: the 5 % "clearly behind" gap of :func:`_known_reflectors
 (``max(0.5 m, 5 %)``), so the cancellation window never opens on the target itself."""
 
 
+def _search_reach_m(config, options: PipelineOptions) -> float:
+    """Farthest depth any search goes, metres: ``options.max_depth_m``, else 98 % of the
+    configuration's maximum range (its last range cells hold the IF filter's roll-off).
+
+    An object whose size floor (:func:`span_depth_bounds_m`, a whole mask only) lies
+    beyond it cannot be in any search window, and is reported ``not_found`` instead of
+    being given the depth of a nearer reflector (the whole-range fallback of
+    :func:`_search_grid` used to take one: seed-0 cars at 21-30 m seen with the 21 m
+    configuration, notes/fusion-accuracy.md, Session 9).
+    """
+    return float(options.max_depth_m or 0.98 * config.max_range_m)
+
+
 def _search_grid(config, contour: Contour, options: PipelineOptions, *,
                  span_bounds: tuple[float, float] | None = None) -> np.ndarray:
     """Depth grid of the search, limited by the monocular window when set.
@@ -719,7 +739,7 @@ def _search_grid(config, contour: Contour, options: PipelineOptions, *,
     then says: beyond the radar's range), and without a monocular window where the mask
     has no monocular depth.
     """
-    full_low, full_high = options.min_depth_m, options.max_depth_m or 0.98 * config.max_range_m
+    full_low, full_high = options.min_depth_m, _search_reach_m(config, options)
     low, high = full_low, full_high
     if options.mono_window is not None and contour.monocular_known:
         reference = contour.reference_range_m
