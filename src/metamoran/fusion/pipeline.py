@@ -432,6 +432,15 @@ def _range_object(
                                                      min_range_m=options.min_depth_m)
     occlusion = assess_occlusion(inst, capture.segmentation.instances, capture.mono_depth_m)
     result.notes.extend(occlusion.notes)
+    span_bounds = _span_bounds(capture, target, occlusion) if options.size_prior else None
+    result.diagnostics["span_bounds_m"] = span_bounds
+    reach_m = _search_reach_m(config, options)
+    if span_bounds is not None and span_bounds[0] > reach_m:
+        result.notes.append(
+            f"a whole {inst.label} spanning {np.degrees(target.span.width_rad):.2f} deg lies "
+            f"at {span_bounds[0]:.2f} m or farther, beyond the {reach_m:.2f} m this "
+            "configuration ranges: not searched")
+        return result
     samples = residual
     bound = bounds.for_label(inst.label) if bounds is not None else None
     if bound is not None:
@@ -446,15 +455,6 @@ def _range_object(
                             + ", ".join(f"{i.label} {i.id}" for i, _ in known))
     samples, cancelled = _cancel_known_reflectors(capture, samples, channels, known, target,
                                                   options)
-    span_bounds = _span_bounds(capture, target, occlusion) if options.size_prior else None
-    result.diagnostics["span_bounds_m"] = span_bounds
-    reach_m = _search_reach_m(config, options)
-    if span_bounds is not None and span_bounds[0] > reach_m:
-        result.notes.append(
-            f"a whole {inst.label} spanning {np.degrees(target.span.width_rad):.2f} deg lies "
-            f"at {span_bounds[0]:.2f} m or farther, beyond the {reach_m:.2f} m this "
-            "configuration ranges: not searched")
-        return result
     grid = _search_grid(config, contour, options, span_bounds=span_bounds)
     result.diagnostics["search_window_m"] = (float(grid[0]), float(grid[-1]))
     if span_bounds is not None:
@@ -718,13 +718,15 @@ monocular median depth: the 5 % "clearly behind" gap of :func:`_known_reflectors
 
 def _search_reach_m(config, options: PipelineOptions) -> float:
     """Farthest depth any search goes, metres: ``options.max_depth_m``, else 98 % of the
-    configuration's maximum range (its last range cells hold the IF filter's roll-off).
+    configuration's maximum range (the default far end of
+    :func:`~metamoran.fusion.matched_filter.depth_grid`).
 
     An object whose size floor (:func:`span_depth_bounds_m`, a whole mask only) lies
     beyond it cannot be in any search window, and is reported ``not_found`` instead of
     being given the depth of a nearer reflector (the whole-range fallback of
-    :func:`_search_grid` used to take one: seed-0 cars at 21-30 m seen with the 21 m
-    configuration, notes/fusion-accuracy.md, Session 9).
+    :func:`_search_grid` used to take one: on the suite's seed 0, a car at 23.1 m seen
+    with the 21 m configuration was ranged 18.3 m short; notes/fusion-accuracy.md,
+    Session 9).
     """
     return float(options.max_depth_m or 0.98 * config.max_range_m)
 
