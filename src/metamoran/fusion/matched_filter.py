@@ -63,6 +63,13 @@ class MatchedFilterResult:
         return float(self.depths_m[self.best_index])
 
 
+MAX_DEPTH_FRACTION = 0.98
+"""Default far end of a depth search, as a fraction of the configuration's maximum range
+``c fs / (2 S)`` (:attr:`~metamoran.radar.config.RadarConfig.max_range_m`): a 2 % margin
+below the range where the circular range FFT wraps to zero range. A margin chosen when
+the matched filter was first written, not derived from a measurement."""
+
+
 def depth_grid(
     config: RadarConfig,
     *,
@@ -70,8 +77,9 @@ def depth_grid(
     max_depth_m: float | None = None,
     step_m: float | None = None,
 ) -> np.ndarray:
-    """Reference depths to test: ``min..max`` in steps of a quarter range bin by default."""
-    max_depth_m = 0.98 * config.max_range_m if max_depth_m is None else max_depth_m
+    """Reference depths to test: ``min..max`` in steps of a quarter range bin by default
+    (``max`` by default :data:`MAX_DEPTH_FRACTION` of the configuration's maximum range)."""
+    max_depth_m = MAX_DEPTH_FRACTION * config.max_range_m if max_depth_m is None else max_depth_m
     step_m = config.range_resolution_m / 4 if step_m is None else step_m
     if not (0 < min_depth_m < max_depth_m) or step_m <= 0:
         raise ValueError(f"bad depth grid {min_depth_m}..{max_depth_m} step {step_m}")

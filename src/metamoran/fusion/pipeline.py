@@ -48,7 +48,7 @@ from .contour import CLASS_EXTENT_M, Contour, extract_contour
 from .geometry import AngularSpan, angular_span, mask_cut_by_frame
 from .heatmap import Heatmap, range_azimuth_heatmap
 from .imaging import depth_image, reject_outliers, shifted_mono_points, sparse_radar_points
-from .matched_filter import MatchedFilterResult, depth_grid, matched_filter
+from .matched_filter import MAX_DEPTH_FRACTION, MatchedFilterResult, depth_grid, matched_filter
 from .occlusion import KNOWN_OCCLUDER_LABELS, _median_depth, assess_occlusion, choose_peak
 from .result import ObjectResult, PipelineResult
 from .size_prior import span_depth_bounds_m
@@ -717,8 +717,9 @@ monocular median depth: the 5 % "clearly behind" gap of :func:`_known_reflectors
 
 
 def _search_reach_m(config, options: PipelineOptions) -> float:
-    """Farthest depth any search goes, metres: ``options.max_depth_m``, else 98 % of the
-    configuration's maximum range (the default far end of
+    """Farthest depth any search goes, metres: ``options.max_depth_m``, else
+    :data:`~metamoran.fusion.matched_filter.MAX_DEPTH_FRACTION` of the configuration's
+    maximum range (the default far end of
     :func:`~metamoran.fusion.matched_filter.depth_grid`).
 
     An object whose size floor (:func:`span_depth_bounds_m`, a whole mask only) lies
@@ -728,7 +729,7 @@ def _search_reach_m(config, options: PipelineOptions) -> float:
     with the 21 m configuration was ranged 18.3 m short; notes/fusion-accuracy.md,
     Session 9).
     """
-    return float(options.max_depth_m or 0.98 * config.max_range_m)
+    return float(options.max_depth_m or MAX_DEPTH_FRACTION * config.max_range_m)
 
 
 def _search_grid(config, contour: Contour, options: PipelineOptions, *,
