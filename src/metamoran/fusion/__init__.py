@@ -18,6 +18,9 @@ Stages and modules (paper sections in brackets):
 ``weak``               per-class received-strength bounds vs distance, fitted and
                        shipped as ``data/weak_reflection_bounds.json`` [Sec. 4.3]
 ``occlusion``          occluder detection from masks; farther/closer peak rule [Sec. 6.1]
+``concentration``      P(d) peaks whose return spreads past the object's span (a wall, a
+                       cart beside it, a cancelled reflector's residue) set aside
+                       before the peak choice [Sec. 4.2]
 ``size_prior``         depth floor / ceiling from class size and mask span (bounds the
                        search beside the monocular window) [Sec. 4]
 ``confidence``         P(the chosen depth is within 2 m): logistic model of the choice,

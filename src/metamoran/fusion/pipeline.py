@@ -36,6 +36,7 @@ import numpy as np
 from ..types import OBJECT_LABELS, Capture, Instance
 from .baselines import monocular_depth, naive_fusion_depth
 from .clutter import CleanResult, cancel_clutter, cancel_peaks
+from .concentration import one_bin_level_db, without_spread_peaks
 from .confidence import (
     SHIPPED_CONFIDENCE_MODEL,
     ConfidenceModel,
@@ -46,7 +47,7 @@ from .confidence import (
 from .consistency import BAND_BELOW_BOUND_DB, class_consistent_power
 from .contour import CLASS_EXTENT_M, Contour, extract_contour
 from .geometry import AngularSpan, angular_span, mask_cut_by_frame
-from .heatmap import Heatmap, range_azimuth_heatmap
+from .heatmap import Heatmap, range_azimuth_heatmap, ula_elements
 from .imaging import depth_image, reject_outliers, shifted_mono_points, sparse_radar_points
 from .matched_filter import MAX_DEPTH_FRACTION, MatchedFilterResult, depth_grid, matched_filter
 from .occlusion import KNOWN_OCCLUDER_LABELS, _median_depth, assess_occlusion, choose_peak
@@ -107,6 +108,11 @@ class PipelineOptions:
         object whose mask is not cut by an occluder) more than 20 dB below it
         (:mod:`metamoran.fusion.consistency`, Sec. 4.3) before the peak choice; needs
         the weak bounds.
+    span_concentration : bool
+        Set aside P(d) peaks whose return is no stronger inside the object's span than
+        just outside it (:mod:`metamoran.fusion.concentration`: a wall, a fence, a
+        cart beside the object, a cancelled reflector's residue) before the peak
+        choice, when a peak concentrated in the span remains.
     confidence_model : ConfidenceModel, optional
         Model of each object's ``confidence`` (:mod:`metamoran.fusion.confidence`: the
         probability that its depth is within 2 m of the truth). Default: the shipped
@@ -127,6 +133,7 @@ class PipelineOptions:
     radar_only: bool = False
     class_consistency: bool = True
     size_prior: bool = True
+    span_concentration: bool = True
     confidence_model: ConfidenceModel | None = None
 
 
@@ -498,6 +505,9 @@ def _range_object(
         if cut:
             result.notes.append(f"P(d) beyond {span_bounds[1]:.2f} m set aside (farther than "
                                 f"a {inst.label} spanning its mask can be)")
+    if options.span_concentration:
+        power = _without_spread_peaks(result, mf.depths_m, power, after, target.span,
+                                      config, channels, spacing)
     tail_m = max(0.3, 2.0 * config.range_resolution_m)
     hidden = _hidden_with_returns_left(
         occlusion, removed=_returns_removed(mf.depths_m, power, span_bounds, cancelled,
@@ -884,6 +894,23 @@ def _without_explained(
             high += 1
         out[low : high + 1] = 0.0
     return out if np.any(out > 0) else power
+
+
+def _without_spread_peaks(result: ObjectResult, depths_m: np.ndarray, power: np.ndarray,
+                          heatmap: Heatmap, span: AngularSpan, config, channels,
+                          spacing: float) -> np.ndarray:
+    """:func:`without_spread_peaks` on the heatmap the matched filter's samples give,
+    with the one-bin level of its beam as the least concentration (a note when any
+    peak is set aside)."""
+    n_elements = ula_elements(channels, spacing).size
+    power, spread = without_spread_peaks(
+        depths_m, power, heatmap, span, half_width_m=config.range_resolution_m,
+        bin_sin=config.wavelength_m / (n_elements * spacing),
+        min_concentration_db=-one_bin_level_db(n_elements))
+    if spread:
+        result.notes.append("P(d) peaks spreading past the span set aside: " + ", ".join(
+            f"{depth:.2f} m ({level:.1f} dB)" for depth, level in spread))
+    return power
 
 
 def _without_edge_slopes(power: np.ndarray) -> np.ndarray:
