@@ -10,6 +10,7 @@ def load(p):
         if not o["ok"]: continue
         r = o["result"]; s = r["spec"]
         for ob in r["objects"]:
+            if "status" not in ob or "depth_error_m" not in ob: continue  # moving / radar-only records
             out[(s["scenario"], s["seed"], s["index"], ob["id"])] = (ob["status"], ob["depth_error_m"].get("metamoran"), ob["label"], ob["truth_depth_m"])
     return out
 a, b = load(sys.argv[1]), load(sys.argv[2])

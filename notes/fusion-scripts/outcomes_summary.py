@@ -15,6 +15,8 @@ def load(path):
             continue
         r = o["result"]; s = r["spec"]
         for ob in r["objects"]:
+            if "status" not in ob or "depth_error_m" not in ob:
+                continue  # moving / radar-only / reflectivity records
             out[(s["scenario"], s["seed"], s["index"], ob["id"])] = ob["depth_error_m"].get("metamoran")
     return out
 
@@ -30,3 +32,6 @@ for i in range(1, len(sys.argv), 2):
     old.update(load(sys.argv[i])); new.update(load(sys.argv[i + 1]))
 keys = sorted(set(old) & set(new))
 print("old", stats(old, keys)); print("new", stats(new, keys))
+for scenario in sorted({k[0] for k in keys}):
+    part = [k for k in keys if k[0] == scenario]
+    print(f"  {scenario} old", stats(old, part)); print(f"  {scenario} new", stats(new, part))
