@@ -29,7 +29,7 @@ import numpy as np
 
 from .geometry import AngularSpan
 from .heatmap import Heatmap
-from .occlusion import candidate_peaks
+from .occlusion import candidate_peaks, peak_lobe
 
 __all__ = ["FLANK_RAD", "one_bin_level_db", "peak_concentration_db", "without_spread_peaks"]
 
@@ -46,7 +46,7 @@ def one_bin_level_db(n_elements: int) -> float:
 
     The heatmap weights its ``n_elements`` ULA with ``np.hanning(n + 2)[1:-1]``
     (:func:`metamoran.fusion.heatmap.heatmap_beamformer`); one bin is ``lambda / (n d)``
-    in sin(azimuth), the first null of an unweighted array. About -6.0 dB for the
+    in sin(azimuth), the first null of an unweighted array. -6.17 dB for the
     86-element MMWCAS array.
     """
     weights = np.hanning(n_elements + 2)[1:-1]
@@ -152,10 +152,7 @@ def without_spread_peaks(
         return power, []
     out = power.copy()
     for depth, _ in spread:
-        low = high = int(np.argmin(np.abs(depths_m - depth)))
-        while low > 0 and power[low - 1] < power[low]:
-            low -= 1
-        while high + 1 < power.size and power[high + 1] < power[high]:
-            high += 1
+        index = int(np.argmin(np.abs(depths_m - depth)))
+        low, high = peak_lobe(power, index, index)
         out[low : high + 1] = 0.0
     return out, spread

@@ -18,7 +18,7 @@ from scipy import ndimage
 
 from ..types import CLUTTER_LABELS, OBJECT_LABELS, Instance
 
-__all__ = ["OcclusionAssessment", "assess_occlusion", "candidate_peaks", "choose_peak"]
+__all__ = ["OcclusionAssessment", "assess_occlusion", "candidate_peaks", "choose_peak", "peak_lobe"]
 
 KNOWN_OCCLUDER_LABELS = OBJECT_LABELS + CLUTTER_LABELS
 """Classes the pipeline can range (and so cancel) itself; anything else is unknown."""
@@ -105,6 +105,16 @@ def candidate_peaks(
         if all(abs(d - c) >= min_separation_m for c in chosen):
             chosen.append(float(d))
     return np.sort(np.array(chosen))
+
+
+def peak_lobe(power: np.ndarray, low: int, high: int) -> tuple[int, int]:
+    """``[low, high]`` grown down the monotone flanks of ``power`` falling away from it,
+    to the next valley on either side (indices, inclusive)."""
+    while low > 0 and power[low - 1] < power[low]:
+        low -= 1
+    while high + 1 < power.size and power[high + 1] < power[high]:
+        high += 1
+    return low, high
 
 
 def choose_peak(

@@ -50,7 +50,13 @@ from .geometry import AngularSpan, angular_span, mask_cut_by_frame
 from .heatmap import Heatmap, range_azimuth_heatmap, ula_elements
 from .imaging import depth_image, reject_outliers, shifted_mono_points, sparse_radar_points
 from .matched_filter import MAX_DEPTH_FRACTION, MatchedFilterResult, depth_grid, matched_filter
-from .occlusion import KNOWN_OCCLUDER_LABELS, _median_depth, assess_occlusion, choose_peak
+from .occlusion import (
+    KNOWN_OCCLUDER_LABELS,
+    _median_depth,
+    assess_occlusion,
+    choose_peak,
+    peak_lobe,
+)
 from .result import ObjectResult, PipelineResult
 from .size_prior import span_depth_bounds_m
 from .template import ChannelSet, elevation_zero_channels, static_channel_data
@@ -887,11 +893,7 @@ def _without_explained(
         inside = np.flatnonzero((depths_m >= depth_m - near_m) & (depths_m <= edge_m))
         if inside.size == 0:
             continue
-        low, high = int(inside[0]), int(inside[-1])
-        while low > 0 and power[low - 1] < power[low]:
-            low -= 1
-        while high + 1 < power.size and power[high + 1] < power[high]:
-            high += 1
+        low, high = peak_lobe(power, int(inside[0]), int(inside[-1]))
         out[low : high + 1] = 0.0
     return out if np.any(out > 0) else power
 
