@@ -28,7 +28,7 @@ from __future__ import annotations
 import numpy as np
 
 from .geometry import AngularSpan
-from .heatmap import Heatmap
+from .heatmap import Heatmap, azimuth_window
 from .occlusion import candidate_peaks, peak_lobe
 
 __all__ = ["FLANK_RAD", "one_bin_level_db", "peak_concentration_db", "without_spread_peaks"]
@@ -44,12 +44,12 @@ holds what that guard protected and the residue just beyond it."""
 def one_bin_level_db(n_elements: int) -> float:
     """Level of the heatmap's azimuth beam one Rayleigh bin off its peak, dB (< 0).
 
-    The heatmap weights its ``n_elements`` ULA with ``np.hanning(n + 2)[1:-1]``
-    (:func:`metamoran.fusion.heatmap.heatmap_beamformer`); one bin is ``lambda / (n d)``
-    in sin(azimuth), the first null of an unweighted array. -6.17 dB for the
-    86-element MMWCAS array.
+    The heatmap weights its ``n_elements`` ULA with
+    :func:`metamoran.fusion.heatmap.azimuth_window`, the taper used here; one bin is
+    ``lambda / (n d)`` in sin(azimuth), the first null of an unweighted array. -6.17 dB
+    for the 86-element MMWCAS array.
     """
-    weights = np.hanning(n_elements + 2)[1:-1]
+    weights = azimuth_window(n_elements)
     phase = np.exp(2j * np.pi * np.arange(n_elements) / n_elements)
     return float(20 * np.log10(abs(np.sum(weights * phase)) / np.sum(weights)))
 

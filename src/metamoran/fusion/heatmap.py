@@ -18,8 +18,8 @@ from ..numerics import median
 from ..radar.config import RadarConfig
 from .template import ChannelSet
 
-__all__ = ["Heatmap", "HeatmapBeamformer", "heatmap_beamformer", "range_azimuth_heatmap",
-           "ula_elements"]
+__all__ = ["Heatmap", "HeatmapBeamformer", "azimuth_window", "heatmap_beamformer",
+           "range_azimuth_heatmap", "ula_elements"]
 
 
 @dataclass(frozen=True)
@@ -152,6 +152,12 @@ class HeatmapBeamformer:
         return Heatmap(values.T, self.range_m, self.sin_azimuth)
 
 
+def azimuth_window(n_elements: int) -> np.ndarray:
+    """Hann taper of the heatmap's ``n_elements`` ULA, without Hann's zero end points
+    (``np.hanning(n + 2)[1:-1]``: every element keeps some weight)."""
+    return np.hanning(n_elements + 2)[1:-1]
+
+
 def heatmap_beamformer(
     config: RadarConfig,
     channels: ChannelSet,
@@ -178,7 +184,7 @@ def heatmap_beamformer(
     x_m = channels.virtual_x_m[elements]
     n = int(config.n_samples if n_samples is None else n_samples)
     range_window = np.hanning(n) if window else np.ones(n)
-    angle_window = np.hanning(len(elements) + 2)[1:-1] if window else np.ones(len(elements))
+    angle_window = azimuth_window(len(elements)) if window else np.ones(len(elements))
     n_fft = range_pad * n
     sin_az = np.linspace(-max_sin_azimuth, max_sin_azimuth, n_angles)
     wavenumber = 2 * np.pi * config.center_freq_hz / SPEED_OF_LIGHT_M_PER_S
