@@ -1,6 +1,8 @@
 """Timing of the moving-object detector (range-320m and depth-scene frames) and radar-only.
 
-``detect_moving`` runs on every scene of the evaluation (pipeline ``moving_objects``).
+``detect_moving`` runs on every scene of the evaluation (pipeline ``moving_objects``);
+with ``--moving-frames 2`` on two frames (``detect_moving_range320m_2frames_64loops``,
+against one frame as its baseline).
 Its map stage ``_beam_powers`` is compared with the previous implementation (one
 position placement and FFT over the virtual ULA per aliasing integer, session 1),
 kept here as the baseline. Wall-clock medians (``median_s``) and CPU medians
@@ -80,12 +82,28 @@ def _moving_records(name: str, array, rng) -> list[dict]:
     ]
 
 
+def _two_frame_record(array, rng) -> dict:
+    config = PRESETS["range-320m"]
+    frames = np.stack([_noise(config, array, rng), _noise(config, array, rng)])
+    two = functools.partial(detect_moving, frames, config, array)
+    one = functools.partial(detect_moving, frames[0], config, array)
+    return record(
+        "detect_moving_range320m_2frames_64loops",
+        median_seconds(two, repeat=3),
+        cpu_median_s=median_cpu_seconds(two, repeat=3),
+        baseline="the same detector on the first frame alone",
+        baseline_median_s=median_seconds(one, repeat=3),
+        cube_shape=list(frames.shape),
+    )
+
+
 def run() -> list[dict]:
     array = mmwcas_array()
     rng = np.random.default_rng(0)
     records = []
     for name in ("range-320m", "range-60m", "range-20m"):
         records += _moving_records(name, array, rng)
+    records.append(_two_frame_record(array, rng))
     near = PRESETS["range-20m"]
     near_cube = _noise(near, array, rng)
     records.append(

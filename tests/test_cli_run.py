@@ -123,6 +123,16 @@ def test_unknown_object_id_is_a_one_line_error_before_any_output(bundle, tmp_pat
     assert err[-1].endswith("found 999)") and not (tmp_path / "o").exists()
 
 
+def test_moving_frames_the_capture_lacks_is_a_one_line_error_before_any_output(
+        bundle, tmp_path, capsys):
+    path, _ = bundle  # frames 0 and 1, radar.frame 1
+    assert main(["run", str(path), "--out", str(tmp_path / "o"), "--moving-frames", "2"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and err[0].startswith(f"metamoran: error: {path}: radar frames")
+    assert err[0].endswith("(expected frames 1..2 (2 from radar.frame 1), found frames 0..1)")
+    assert not (tmp_path / "o").exists()
+
+
 def test_output_path_through_a_file_fails_before_the_pipeline(bundle, tmp_path, capsys):
     path, _ = bundle
     (tmp_path / "afile").write_text("x")

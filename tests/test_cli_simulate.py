@@ -31,7 +31,7 @@ def _range_peak_m(capture, azimuth_deg):
 
 def test_simulate_writes_count_bundles_that_load_back(tmp_path, capsys):
     assert main(["simulate", "radar-only", "--out", str(tmp_path), "--seed", "3",
-                 "--count", "2"]) == 0
+                 "--count", "2", "--frames", "3"]) == 0
     bundles = sorted(p.name for p in tmp_path.iterdir())
     assert bundles == ["radar-only_3_0", "radar-only_3_1"]
     err = capsys.readouterr().err
@@ -44,7 +44,7 @@ def test_simulate_writes_count_bundles_that_load_back(tmp_path, capsys):
              for kind in ("data", "idx")] + [next(f for f in radar_files
                                                   if f.endswith(".mmwave.json"))])
         capture = load_capture(root)
-        assert capture.frames.n_frames == 2 and capture.frame_index == 1
+        assert capture.frames.n_frames == 3 and capture.frame_index == 1
         assert capture.image is None  # radar-only: camera failure
         truth = capture.truth[0]
         # strongest return lies on the object, between its nearest point and 3 m behind
@@ -52,6 +52,12 @@ def test_simulate_writes_count_bundles_that_load_back(tmp_path, capsys):
         assert truth.depth_m - 0.2 <= peak_m <= truth.depth_m + 3.0
         bad = capture.frames.frame(0)
         assert np.all(bad[: capture.config.n_loops // 2] == 0)  # TDA2's bad first frame
+        assert np.all(np.any(capture.frames.frame(2) != 0, axis=(1, 2, 3)))  # complete
+    # the extra frame is what `run --moving-frames 2` integrates
+    out = tmp_path / "run"
+    assert main(["run", str(tmp_path / bundles[0]), "--out", str(out), "--no-figures",
+                 "--moving-frames", "2"]) == 0
+    assert json.loads((out / "result.json").read_text())["mode"] == "radar_only"
 
 
 def test_simulate_depth_scene_has_camera_lidar_and_truth(tmp_path, capsys):

@@ -186,3 +186,14 @@ def test_confidence_summary_tells_gross_errors_and_bins_them():
     assert [b["n"] for b in conf["bins"]] == [1, 1, 1, 1]
     assert conf["bins"][0]["within_2m_fraction"] == 0.0
     assert "ROC AUC for the gross ones 1.000" in render_markdown(doc)
+
+
+def test_a_run_that_integrated_frames_says_so():
+    plain = summarize(_outcomes())
+    assert "moving_frames" not in plain
+    assert "consecutive frames" not in render_markdown(plain)
+    outcomes = [SceneOutcome({**o.spec, "moving_frames": 4}, o.ok, o.result, o.error, o.cached)
+                for o in _outcomes()]
+    doc = summarize(outcomes)
+    assert doc["moving_frames"] == 4
+    assert "integrated 4 consecutive frames" in render_markdown(doc)

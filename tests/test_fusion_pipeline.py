@@ -87,7 +87,7 @@ def test_known_reflector_behind_is_not_ranged_on_the_target():
     known = [(i, spans[i.id]) for i in pl._known_reflectors_in_span(capture, target, spans)]
     assert [i.id for i, _ in known] == [60]
     channels = pl.elevation_zero_channels(capture.array)
-    samples = pl.static_channel_data(pl._calibrated_cube(capture), channels)
+    samples = pl.static_channel_data(pl._calibrated(capture, capture.radar_cube()), channels)
     cleaned, cancelled = pl._cancel_known_reflectors(capture, samples, channels, known,
                                                      target, OPTIONS)
     # the facade was ranged behind the person (its front at 25 m) and cancelled there

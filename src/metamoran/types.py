@@ -12,6 +12,7 @@ from typing import Protocol
 
 import numpy as np
 
+from .errors import InputError
 from .radar.array import AntennaArray
 from .radar.config import RadarConfig
 
@@ -145,3 +146,23 @@ class Capture:
     def radar_cube(self) -> np.ndarray:
         """The selected frame, complex64 (loops, tx, rx, samples), TX-id order."""
         return self.frames.frame(self.frame_index)
+
+    def radar_cubes(self, n_frames: int) -> np.ndarray:
+        """``n_frames`` consecutive frames from the selected one, complex64
+        (frames, loops, tx, rx, samples), TX-id order (:meth:`require_frames` first)."""
+        frames = self.require_frames(n_frames)
+        return np.stack([self.frames.frame(i) for i in frames])
+
+    def require_frames(self, n_frames: int) -> range:
+        """The indices of ``n_frames`` consecutive frames from the selected one.
+
+        Raises :class:`~metamoran.errors.InputError` (a ``ValueError``) naming the capture
+        when it holds fewer frames after the selected one.
+        """
+        last = self.frame_index + int(n_frames) - 1
+        if n_frames < 1 or last >= self.frames.n_frames:
+            raise InputError(self.root, "radar frames",
+                             expected=f"frames {self.frame_index}..{last} ({n_frames} from "
+                                      f"radar.frame {self.frame_index})",
+                             found=f"frames 0..{self.frames.n_frames - 1}")
+        return range(self.frame_index, last + 1)

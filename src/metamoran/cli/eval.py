@@ -27,6 +27,10 @@ import click
               help="Keep only scenes of this scenario (repeatable).")
 @click.option("--seed", type=int, default=0, show_default=True,
               help="Seed of every simulated scene.")
+@click.option("--moving-frames", default=1, show_default=True, type=click.IntRange(min=1),
+              help="Consecutive frames the moving-object detector integrates in every "
+                   "scene (as 'metamoran run --moving-frames'; simulated scenes then hold "
+                   "that many frames from the processed one).")
 @click.option("--no-figures", is_flag=True, help="Skip the figures (faster).")
 @click.option("--report-only", is_flag=True,
               help="Re-render results.json / report.md from OUT/outcomes.json (or, after an "
@@ -34,7 +38,8 @@ import click
 @click.option("--quiet", is_flag=True, help="No progress bar.")
 def command(suite: str, out_dir: Path, limit: int | None, workers: int | None,
             scheduler: str | None, captures_dir: Path | None, only_scenarios: tuple[str, ...],
-            seed: int, no_figures: bool, report_only: bool, quiet: bool) -> None:
+            seed: int, moving_frames: int, no_figures: bool, report_only: bool,
+            quiet: bool) -> None:
     """Run the paper's evaluation and write OUT/results.json, OUT/report.md, figures.
 
     One Dask task per scene (simulate the scene in memory, run the pipeline, score it)
@@ -86,6 +91,8 @@ def command(suite: str, out_dir: Path, limit: int | None, workers: int | None,
                                          param_hint="--only")
         if limit is not None:
             specs = stratified_subset(specs, limit)
+        if moving_frames > 1:  # absent at 1, so one-frame runs keep their cache keys
+            specs = [{**s, "moving_frames": moving_frames} for s in specs]
         specs = interleave_strata(specs)  # an interrupted run still covers every stratum
         version = code_version()
         click.echo(f"metamoran eval: {len(specs)} scenes, code version {version}", err=True)

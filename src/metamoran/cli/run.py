@@ -34,11 +34,15 @@ import click
               help="Radar-only mode (paper Sec. 6.2) even when the camera is usable; it is "
                    "entered by itself when the image, segmentation or depth is missing or "
                    "the frame is dark, washed out or has no object of interest.")
+@click.option("--moving-frames", default=1, show_default=True, type=click.IntRange(min=1),
+              help="Consecutive frames, from radar.frame on, that the moving-object "
+                   "detector integrates (more than 1 also finds slow movers, such as "
+                   "walkers, too weak for one frame; the capture must hold them).")
 @click.option("--no-figures", is_flag=True, help="Write result.json only.")
 def command(capture: Path, out_dir: Path, object_ids: str | None, coherent: bool,
             no_clutter: bool, no_weak_bounds: bool, weak_bounds_path: Path | None,
             segmenter_dir: Path | None, depth_dir: Path | None, radar_only: bool,
-            no_figures: bool) -> None:
+            moving_frames: int, no_figures: bool) -> None:
     """Range and image the objects of interest of CAPTURE; write OUT/result.json.
 
     Progress goes to stderr; the result follows CAPTURE_FORMAT.md ("Result file").
@@ -62,6 +66,7 @@ def command(capture: Path, out_dir: Path, object_ids: str | None, coherent: bool
                              found=object_ids) from None
     check_output_directory(out_dir)  # before the work, not after it
     loaded = _load_without_bad_truth(capture, progress)
+    loaded.require_frames(moving_frames)
     if loaded.segmentation is None and segmenter_dir is not None and loaded.image is not None:
         from ..vision.capture import segment_capture
         from ..vision.registry import load_segmenter
@@ -81,7 +86,7 @@ def command(capture: Path, out_dir: Path, object_ids: str | None, coherent: bool
         object_ids=ids, coherent=coherent, cancel_clutter=not no_clutter,
         use_weak_bounds=not no_weak_bounds,
         weak_bounds=load_bounds(weak_bounds_path) if weak_bounds_path else None,
-        radar_only=radar_only,
+        radar_only=radar_only, moving_frames=moving_frames,
     )
     result = run_pipeline(loaded, options=options, progress=progress)
     if result.mode == "radar_only":

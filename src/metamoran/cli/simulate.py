@@ -7,6 +7,7 @@ from pathlib import Path
 
 import click
 
+from ..sim.bundle import N_FRAMES, PROCESSED_FRAME
 from ..sim.scenarios import SCENARIOS
 
 
@@ -18,7 +19,12 @@ from ..sim.scenarios import SCENARIOS
               help="Seed of every random choice (same seed, same bundles).")
 @click.option("--count", default=1, show_default=True, type=click.IntRange(min=1),
               help="Number of scenes (indices 0..K-1).")
-def command(scenario: str, out_dir: Path, seed: int, count: int) -> None:
+@click.option("--frames", "n_frames", default=N_FRAMES, show_default=True,
+              type=click.IntRange(min=PROCESSED_FRAME + 1),
+              help="Radar frames per capture: frame 0 half empty (as a TDA2 card's first "
+                   "often is), frame 1 the processed one, more for "
+                   "'metamoran run --moving-frames'.")
+def command(scenario: str, out_dir: Path, seed: int, count: int, n_frames: int) -> None:
     """Simulate COUNT scenes of SCENARIO as capture bundles (CAPTURE_FORMAT.md).
 
     Each bundle holds the MMWCAS radar files with their *.mmwave.json, the camera image,
@@ -36,7 +42,7 @@ def command(scenario: str, out_dir: Path, seed: int, count: int) -> None:
                     disable=count <= 1, file=sys.stderr)
     for index in progress:
         path = simulate_capture(scenario, out_dir / f"{scenario}_{seed}_{index}", seed=seed,
-                                index=index)
+                                index=index, n_frames=n_frames)
         if count <= 1:
             click.echo(str(path))
     if count > 1:

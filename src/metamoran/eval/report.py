@@ -24,6 +24,7 @@ import numpy as np
 
 from ..fusion.confidence import GROSS_ERROR_M
 from .metrics import error_summary
+from .scene import spec_moving_frames
 
 __all__ = ["PAPER", "METHODS", "RANGE_BUCKETS_M", "summarize", "compare_with_paper",
            "render_markdown", "write_report", "project_full_suite"]
@@ -95,6 +96,7 @@ def summarize(outcomes: Sequence, *, suite: str = "paper", limit: int | None = N
         "format": "metamoran.eval", "version": 1, "suite": suite, "limit": limit,
         "code_version": version, "n_scenes": len(outcomes), "n_ok": len(records),
         "n_failed": len(failed),
+        **_moving_frames_entry(outcomes),
         "depth_error_m": _method_summaries(depth_objects, "depth_error_m"),
         "imaging_error_m": _method_summaries(depth_objects, "imaging_error_m"),
         "detection": _detection(depth_objects),
@@ -612,12 +614,25 @@ def _fmt(value, digits=2) -> str:
     return f"{value:.{digits}f}"
 
 
+def _moving_frames_entry(outcomes: Sequence) -> dict:
+    """``{"moving_frames": N}`` when the run's moving detector integrated ``N > 1``
+    frames (``metamoran eval --moving-frames``); empty for the one-frame default."""
+    frames = sorted({spec_moving_frames(o.spec) for o in outcomes if "capture" not in o.spec})
+    if not frames or frames == [1]:
+        return {}
+    return {"moving_frames": frames[0] if len(frames) == 1 else frames}
+
+
 def render_markdown(doc: dict, figures: Sequence[str | PathLike] = ()) -> str:
     """``report.md``: headline table beside the paper, shortfalls, breakdowns, figures."""
     lines = [f"# Metamoran evaluation: suite `{doc['suite']}`", ""]
     limit = f" (stratified subset, --limit {doc['limit']})" if doc.get("limit") else ""
     lines += [f"{doc['n_scenes']} scenes{limit}: {doc['n_ok']} scored, "
               f"{doc['n_failed']} failed. Code version `{doc.get('code_version')}`.", ""]
+    if doc.get("moving_frames"):
+        lines += [f"The moving-object detector integrated {doc['moving_frames']} consecutive "
+                  "frames from the processed one (`--moving-frames`; the paper's processing, "
+                  "and the default, is one frame).", ""]
     lines += ["## Headline numbers beside the paper", "",
               "| quantity | ours | paper | target met | why (computed) |",
               "|---|---|---|---|---|"]

@@ -174,10 +174,14 @@ def scores_bystanders(spec: dict) -> bool:
 def simulated_scene_capture(spec: dict) -> Capture:
     """The capture of a simulated scene spec ``{"scenario", "seed", "index"}``, with
     what the scoring reads (see :func:`evaluate_scene`'s Notes)."""
-    from ..sim.bundle import simulated_capture
+    from ..sim.bundle import N_FRAMES, PROCESSED_FRAME, simulated_capture
 
     scenario = spec["scenario"]
+    moving_frames = spec_moving_frames(spec)
     scene = {"seed": int(spec["seed"]), "index": int(spec.get("index", 0))}
+    if moving_frames > 1:  # the processed frame and those after it
+        scene.update(frames=tuple(range(PROCESSED_FRAME, PROCESSED_FRAME + moving_frames)),
+                     n_frames=max(N_FRAMES, PROCESSED_FRAME + moving_frames))
     camera = SIMULATED_CAMERA_READ.get(scenario, True)
     capture = simulated_capture(scenario, **scene, camera=camera, image=False)
     if camera and pipeline_reads_image(capture):  # rare: simulate it with its image
@@ -210,14 +214,15 @@ def score_capture(capture: Capture, *, scenario: str, spec: dict | None = None,
     record also scores them (``bystanders``).
     """
     spec = dict(spec or {})
+    moving_frames = spec_moving_frames(spec)
     if scenario in ("reflectivity", "orientation"):
         record = _score_microbenchmark(capture, scenario, spec)
     elif scenario == "long-range-moving":
-        record = _score_moving(capture)
+        record = _score_moving(capture, moving_frames=moving_frames)
     elif scenario == "radar-only":
-        record = _score_radar_only(capture)
+        record = _score_radar_only(capture, moving_frames=moving_frames)
     else:
-        record = _score_depth(capture, bystanders=bystanders)
+        record = _score_depth(capture, bystanders=bystanders, moving_frames=moving_frames)
     record.update(scenario=scenario, spec=spec)
     return record
 
@@ -225,7 +230,13 @@ def score_capture(capture: Capture, *, scenario: str, spec: dict | None = None,
 # --- depth and imaging (Sec. 9.1, 9.2, 9.3 static) --------------------------------------
 
 
-def _pipeline_options(truth: tuple[ObjectTruth, ...] | None):
+def spec_moving_frames(spec: dict) -> int:
+    """Frames the moving detector integrates for scene ``spec``: its ``moving_frames``
+    (``metamoran eval --moving-frames``), 1 when absent."""
+    return int(spec.get("moving_frames", 1))
+
+
+def _pipeline_options(truth: tuple[ObjectTruth, ...] | None, *, moving_frames: int = 1):
     """Range only the ground-truth objects (the others of their class are not ranged;
     each object's result is the same either way); use the shipped weak-reflection
     bounds, or none when that table is not installed."""
@@ -240,16 +251,17 @@ def _pipeline_options(truth: tuple[ObjectTruth, ...] | None):
     except FileNotFoundError:
         use_bounds = False
         notes.append("weak-reflection bounds table missing: Sec. 4.3 bound not applied")
-    return PipelineOptions(object_ids=ids, use_weak_bounds=use_bounds), notes
+    return PipelineOptions(object_ids=ids, use_weak_bounds=use_bounds,
+                           moving_frames=moving_frames), notes
 
 
-def _score_depth(capture: Capture, *, bystanders: tuple[ObjectTruth, ...] | None = None
-                 ) -> dict:
+def _score_depth(capture: Capture, *, bystanders: tuple[ObjectTruth, ...] | None = None,
+                 moving_frames: int = 1) -> dict:
     from dataclasses import replace
 
     from ..fusion.pipeline import run_pipeline
 
-    options, notes = _pipeline_options(capture.truth)
+    options, notes = _pipeline_options(capture.truth, moving_frames=moving_frames)
     if bystanders is not None:  # as `metamoran run` ranges by default
         options = replace(options, object_ids=None)
     result = run_pipeline(capture, options=options)
@@ -411,14 +423,15 @@ def _lidar_truth(capture: Capture, obj, ground_z_m: float) -> ObjectTruth | None
 # --- moving objects (Sec. 9.3) ----------------------------------------------------------
 
 
-def _score_moving(capture: Capture) -> dict:
+def _score_moving(capture: Capture, *, moving_frames: int = 1) -> dict:
     """Doppler detection of the moving object, through the pipeline's moving hook
     (:func:`metamoran.fusion.moving.moving_objects`, the stage that finds objects beyond
-    the camera's range); the static matched filter is not run for these scenes."""
+    the camera's range; ``moving_frames`` consecutive frames from the processed one); the
+    static matched filter is not run for these scenes."""
     from ..fusion.moving import moving_objects
 
     start = time.perf_counter()
-    cube = capture.radar_cube()
+    cube = capture.radar_cube() if moving_frames == 1 else capture.radar_cubes(moving_frames)
     detections = moving_objects(capture, cube=cube)
     elapsed = time.perf_counter() - start
     resolution = capture.config.range_resolution_m
@@ -461,10 +474,10 @@ def _radar_only_class(label: str) -> str:
     return "car" if label == "car" else "person/sign"
 
 
-def _score_radar_only(capture: Capture) -> dict:
-    from ..fusion.pipeline import run_pipeline
+def _score_radar_only(capture: Capture, *, moving_frames: int = 1) -> dict:
+    from ..fusion.pipeline import PipelineOptions, run_pipeline
 
-    result = run_pipeline(capture)
+    result = run_pipeline(capture, options=PipelineOptions(moving_frames=moving_frames))
     objects = []
     for truth in capture.truth or []:
         entry = {"id": int(truth.id), "label": truth.label,

@@ -119,6 +119,11 @@ class PipelineOptions:
         just outside it (:mod:`metamoran.fusion.concentration`: a wall, a fence, a
         cart beside the object, a cancelled reflector's residue) before the peak
         choice, when a peak concentrated in the span remains.
+    moving_frames : int
+        Consecutive frames, from the processed one, that the moving-object detector
+        integrates (:func:`metamoran.fusion.moving.detect_moving`: with more than one,
+        its frame-integrating detector adds slow movers too weak for one frame). The
+        capture must hold them. Default 1: one frame, the paper's processing.
     confidence_model : ConfidenceModel, optional
         Model of each object's ``confidence`` (:mod:`metamoran.fusion.confidence`: the
         probability that its depth is within 2 m of the truth). Default: the shipped
@@ -140,7 +145,14 @@ class PipelineOptions:
     class_consistency: bool = True
     size_prior: bool = True
     span_concentration: bool = True
+    moving_frames: int = 1
     confidence_model: ConfidenceModel | None = None
+
+    def __post_init__(self) -> None:
+        if isinstance(self.moving_frames, bool) or not isinstance(
+                self.moving_frames, int | np.integer) or self.moving_frames < 1:
+            raise ValueError(f"moving_frames: expected an integer >= 1, found "
+                             f"{self.moving_frames!r}")
 
 
 @dataclass
@@ -187,15 +199,16 @@ def run_pipeline(
         ``mode`` ``"fusion"`` (or ``"radar_only"`` without camera information).
     """
     options = PipelineOptions() if options is None else options
+    capture.require_frames(options.moving_frames)  # before the work, not after it
     timer = _Timer(progress)
     start = time.perf_counter()
     with timer.stage("radar"):
-        cube = _calibrated_cube(capture)
+        cube = _calibrated(capture, capture.radar_cube())
         channels = elevation_zero_channels(capture.array)
         samples = static_channel_data(cube, channels)
     reason = "requested (--radar-only)" if options.radar_only else _camera_failure(capture)
     if reason is not None:
-        return _radar_only(capture, cube, timer, start, reason=reason)
+        return _radar_only(capture, cube, timer, start, reason=reason, options=options)
     with timer.stage("vision_geometry"):
         targets = _targets(capture, options)
         spans = _instance_spans(capture)
@@ -218,7 +231,7 @@ def run_pipeline(
                                          raw_plain, bounds, confidence, options))
     objects += _empty_mask_results(capture, options)
     with timer.stage("moving"):
-        moving = _moving(capture, cube, objects)
+        moving = _moving(capture, cube, options, objects)
     timer.timing["total"] = time.perf_counter() - start
     return PipelineResult(
         "fusion", objects, moving, timer.timing,
@@ -276,8 +289,8 @@ def _after_heatmap(samples: np.ndarray, cleans: list[CleanResult], targets: list
     return first if values is None else replace(first, values=values)
 
 
-def _calibrated_cube(capture: Capture) -> np.ndarray:
-    cube = capture.radar_cube()
+def _calibrated(capture: Capture, cube: np.ndarray) -> np.ndarray:
+    """A frame of ``capture`` with its radar calibration applied (if it has one)."""
     if capture.calibration is not None:
         from ..radar.calibration import apply_calibration
 
@@ -962,20 +975,27 @@ def _optional(module: str):
         raise
 
 
-def _moving(capture: Capture, cube: np.ndarray, objects: list | None = None) -> list[dict]:
+def _moving(capture: Capture, cube: np.ndarray, options: PipelineOptions,
+            objects: list | None = None) -> list[dict]:
+    """The ``moving`` list: the processed (calibrated) ``cube``, and the frames after it
+    that ``options.moving_frames`` asks for, calibrated the same way."""
     module = _optional("metamoran.fusion.moving")
     if module is None:
         return []
+    if options.moving_frames > 1:
+        later = [_calibrated(capture, capture.frames.frame(i))
+                 for i in capture.require_frames(options.moving_frames)[1:]]
+        cube = np.stack([cube, *later])
     return list(module.moving_objects(capture, cube=cube, objects=objects))
 
 
 def _radar_only(capture: Capture, cube: np.ndarray, timer: _Timer, start: float, *,
-                reason: str):
+                reason: str, options: PipelineOptions):
     module = _optional("metamoran.fusion.radar_only")
     with timer.stage("radar_only"):
         objects = [] if module is None else list(module.run_radar_only(capture, cube=cube))
     with timer.stage("moving"):
-        moving = _moving(capture, cube)
+        moving = _moving(capture, cube, options)
     timer.timing["total"] = time.perf_counter() - start
     notes = {"radar_only_reason": reason}
     if module is not None:

@@ -186,11 +186,12 @@ class SimulatedProducts:
     seed, index : int
         The scene's identity (:func:`metamoran.sim.scenarios.make_scene`).
     config : RadarConfig
-        The radar configuration, ``n_frames`` = :data:`N_FRAMES`.
+        The radar configuration; ``n_frames`` is the capture's frame count
+        (:data:`N_FRAMES` by default).
     frames : ndarray of complex64, shape (n_kept, loops, tx, rx, samples)
         Int16-valued ADC counts of frames ``frame_numbers``, TX-id order.
     frame_numbers : tuple of int
-        Which of the capture's :data:`N_FRAMES` frames ``frames`` holds.
+        Which of the capture's ``config.n_frames`` frames ``frames`` holds.
     camera : CameraModel
     extrinsics : Extrinsics
     image : ndarray of uint8 (H, W, 3) or None
@@ -259,6 +260,7 @@ def simulate_products(
     image: bool = True,
     lidar: bool = True,
     frames: tuple[int, ...] | None = None,
+    n_frames: int = N_FRAMES,
 ) -> SimulatedProducts:
     """Simulate scene ``index`` of ``scenario``: radar frames, camera products, lidar,
     truth.
@@ -282,7 +284,11 @@ def simulate_products(
     lidar : bool
         Simulate the VLP-16 sweep.
     frames : tuple of int, optional
-        Radar frames to compute, of the capture's :data:`N_FRAMES` (default: all).
+        Radar frames to compute, of the capture's ``n_frames`` (default: all).
+    n_frames : int
+        Frames in the capture (:data:`N_FRAMES` by default; more for the moving
+        detector's frame integration, ``metamoran run --moving-frames``). Frames 0 and 1
+        are bit-identical whatever the number (each frame has its own noise stream).
 
     Returns
     -------
@@ -297,12 +303,13 @@ def simulate_products(
     card's first frame often is; frame :data:`PROCESSED_FRAME` is complete. The radar
     is ideally calibrated (no channel mismatch).
     """
+    n_frames = _checked_n_frames(n_frames)
     scene = make_scene(scenario, seed=seed, index=index)
-    config = scene_config(scene).with_(n_frames=N_FRAMES)
+    config = scene_config(scene).with_(n_frames=n_frames)
     array = mmwcas_array()
     lost_loops = int(config.n_loops * BAD_FIRST_FRAME_LOOPS)
-    kept = tuple(range(N_FRAMES)) if frames is None else tuple(int(f) for f in frames)
-    cube = simulate_scene(scene, config=config, array=array, n_frames=N_FRAMES,
+    kept = tuple(range(n_frames)) if frames is None else tuple(int(f) for f in frames)
+    cube = simulate_scene(scene, config=config, array=array, n_frames=n_frames,
                           seed=_stream_seed(seed, index, 1),
                           empty_leading_loops=(lost_loops, 0), keep_frames=kept)
     camera_model, extrinsics = scene_camera(scene)
@@ -339,6 +346,7 @@ def simulate_capture(
     index: int = 0,
     camera: bool | None = None,
     lidar: bool = True,
+    n_frames: int = N_FRAMES,
 ) -> Path:
     """Simulate scene ``index`` of ``scenario`` and write its capture bundle.
 
@@ -357,6 +365,9 @@ def simulate_capture(
         for ``radar-only`` (the camera-failure mode of paper Sec. 6.2).
     lidar : bool
         Write the VLP-16 sweep ``lidar.npy``.
+    n_frames : int
+        Radar frames in the capture (:data:`N_FRAMES`: the bad first frame and the
+        processed one; more for ``metamoran run --moving-frames``).
 
     Returns
     -------
@@ -365,14 +376,14 @@ def simulate_capture(
 
     Notes
     -----
-    The products of :func:`simulate_products` (all :data:`N_FRAMES` frames);
+    The products of :func:`simulate_products` (all ``n_frames`` frames);
     ``capture.json`` selects frame :data:`PROCESSED_FRAME`. The radar is ideally
     calibrated (no channel mismatch), so no ``radar_calibration.json`` is written.
     """
     from ..io.bundle import write_capture_bundle
 
     products = simulate_products(scenario, seed=seed, index=index, camera=camera,
-                                 lidar=lidar)
+                                 lidar=lidar, n_frames=n_frames)
     frames = products.frames
     # the cube already holds int16 ADC words: hand them over as (I, Q) int16 pairs
     frames_iq = np.stack([frames.real, frames.imag], axis=-1).astype(np.int16)
@@ -393,19 +404,20 @@ def simulated_capture(
     image: bool = True,
     lidar: bool = True,
     frames: tuple[int, ...] | None = (PROCESSED_FRAME,),
+    n_frames: int = N_FRAMES,
 ) -> Capture:
     """The :class:`~metamoran.types.Capture` of a simulated scene, built in memory.
 
     Parameters
     ----------
-    scenario, seed, index, camera, lidar
+    scenario, seed, index, camera, lidar, n_frames
         As in :func:`simulate_capture`.
     image : bool
         With the camera, shade the RGB image (False: ``image`` is None, everything
         else unchanged; :func:`simulate_products`).
     frames : tuple of int, optional
         Radar frames to simulate (default: only :data:`PROCESSED_FRAME`, the one the
-        pipeline reads; None: all :data:`N_FRAMES`).
+        pipeline reads; None: all ``n_frames``).
 
     Returns
     -------
@@ -423,15 +435,25 @@ def simulated_capture(
     ``frames``, the signal and quantisation of frame 0.
     """
     products = simulate_products(scenario, seed=seed, index=index, camera=camera,
-                                 image=image, lidar=lidar, frames=frames)
+                                 image=image, lidar=lidar, frames=frames, n_frames=n_frames)
     root = Path(f"<simulated {scenario} seed={int(seed)} index={int(index)}>")
     return Capture(
         root=root, config=products.config, array=mmwcas_array(),
-        frames=SimulatedFrames(products.frames, products.frame_numbers, N_FRAMES),
+        frames=SimulatedFrames(products.frames, products.frame_numbers,
+                               products.config.n_frames),
         frame_index=PROCESSED_FRAME, camera=products.camera, image=products.image,
         extrinsics=products.extrinsics, segmentation=products.segmentation,
         mono_depth_m=products.mono_depth_m, lidar_m=products.lidar_m, truth=products.truth,
     )
+
+
+def _checked_n_frames(n_frames: int) -> int:
+    """``n_frames`` of a simulated capture: an integer holding the processed frame."""
+    if isinstance(n_frames, bool) or not isinstance(n_frames, int | np.integer) or (
+            n_frames <= PROCESSED_FRAME):
+        raise ValueError(f"n_frames: expected an integer >= {PROCESSED_FRAME + 1} (frame "
+                         f"{PROCESSED_FRAME} is the processed one), found {n_frames!r}")
+    return int(n_frames)
 
 
 def _stream_seed(seed: int, index: int, stream: int) -> list[int]:

@@ -25,8 +25,9 @@ the public names, the private step helpers stay in their modules.
 
 ==============  =====================================================================
 ``detect``      :func:`detect_moving` (the coherent and the Doppler-integrating
-                detectors on one frame, merged) and :func:`detection_map` (the
-                coherent map the CFAR thresholds); :data:`GAIT_HALF_WIDTH_MPS`
+                detectors on one frame, merged, and with consecutive frames the
+                frame-integrating one) and :func:`detection_map` (the coherent map
+                the CFAR thresholds); :data:`GAIT_HALF_WIDTH_MPS`
 ``spectrum``    cube checks; range FFT, static-clutter removal (the mean over loops)
                 and Doppler FFT, in place and in FFT order (``_moving_spectrum``)
 ``beams``       azimuth beam powers per (Doppler, range) cell, the largest over the
@@ -38,6 +39,9 @@ the public names, the private step helpers stay in their modules.
 ``integrated``  the Doppler-integrating detector (walkers): windowed Doppler sums,
                 their peaks and measurement, and the detections no coherent one
                 explains
+``frames``      the frame-integrating detector (slow movers too weak for one frame):
+                per frame the largest beam power over Doppler, summed over frames,
+                its threshold; :data:`MAX_MOVER_SPEED_MPS`
 ``measure``     per coherent detection: velocity, TDM correction, angles, SNR and the
                 DTFT refinement of its range
 ``angles``      Doppler-alias resolution from the duplicated virtual positions,

@@ -50,20 +50,65 @@ def _resolve_alias(
     """
     if not _duplicate_groups(array):
         return 0
+    candidates, spectra = _alias_beam_spectra(channels, measured_velocity_mps, config, array)
+    return int(candidates[int(np.argmax(spectra.max(axis=1)))])
+
+
+def _resolve_alias_and_azimuth(
+    frame_channels: list[np.ndarray],
+    measured_velocities_mps: list[float],
+    config: RadarConfig,
+    array: AntennaArray,
+    *,
+    resolve_ambiguity: bool,
+) -> tuple[int, float]:
+    """Aliasing integer and azimuth of a detection seen over several frames.
+
+    The :func:`_resolve_alias` beam spectra of each frame (its channels corrected with
+    its own measured velocity plus ``2 m v_max``) are summed over the frames, and the
+    ``(m, beam)`` of the largest sum taken (``m`` = 0 without ``resolve_ambiguity``);
+    the azimuth is that beam, parabolically refined. One frame's weak cell often
+    picks a wrong ``m``, whose residual TDM phase moves the beam to another azimuth;
+    the frames together pick it more reliably.
+    """
+    spectra = None
+    for channels, velocity in zip(frame_channels, measured_velocities_mps, strict=True):
+        candidates, frame = _alias_beam_spectra(channels, velocity, config, array)
+        spectra = frame if spectra is None else spectra + frame
+    if resolve_ambiguity and _duplicate_groups(array):
+        row = int(np.argmax(spectra.max(axis=1)))
+    else:
+        row = int(np.flatnonzero(candidates == 0)[0])
+    spectrum = spectra[row]
+    n_fft = spectrum.size
+    peak = int(np.argmax(spectrum))
+    logs = _log_power(spectrum)
+    frac = parabolic_offset(logs[peak - 1], logs[peak], logs[(peak + 1) % n_fft])
+    k = (peak + frac + n_fft / 2) % n_fft - n_fft / 2
+    sin_az = np.clip(-k * config.wavelength_m / (n_fft * array.element_spacing_m), -1.0, 1.0)
+    return int(candidates[row]), float(np.arcsin(sin_az))
+
+
+def _alias_beam_spectra(
+    channels: np.ndarray, measured_velocity_mps: float, config: RadarConfig, array: AntennaArray
+) -> tuple[np.ndarray, np.ndarray]:
+    """Candidate aliasing integers and, per candidate, the azimuth beam powers (4x
+    oversampled FFT over the virtual positions) of the elevation-0 channels corrected
+    for ``measured_velocity + 2 m v_max`` and summed per position."""
     grid = array.virtual_grid_index
     tx, rx = np.nonzero(grid[..., 1] == 0)
     positions = grid[tx, rx, 0] - grid[tx, rx, 0].min()
     n_fft = 4 * int(2 ** math.ceil(math.log2(positions.max() + 1)))
     n_slots = len(config.tx_order)
     candidates = np.arange(-(n_slots // 2), n_slots - n_slots // 2)
-    scores = []
-    for alias in candidates:
+    spectra = np.empty((len(candidates), n_fft))
+    for row, alias in enumerate(candidates):
         velocity = measured_velocity_mps + 2 * alias * config.max_velocity_mps
         corrected = (channels * _tdm_correction(velocity, config)[:, None])[tx, rx]
         ula = np.zeros(n_fft, dtype=complex)
         np.add.at(ula, positions, corrected)
-        scores.append(np.max(np.abs(sp_fft.fft(ula)) ** 2))
-    return int(candidates[int(np.argmax(scores))])
+        spectra[row] = np.abs(sp_fft.fft(ula)) ** 2
+    return candidates, spectra
 
 
 def _direction(azimuth_rad: float, elevation_rad: float) -> np.ndarray:

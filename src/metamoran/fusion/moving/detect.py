@@ -1,7 +1,8 @@
 """The moving-object detector: :func:`detect_moving` and its map :func:`detection_map`.
 
 Both detectors (coherent and Doppler-integrating) on the beamformed range-Doppler data
-of one frame, merged (paper Sec. 4.3 and Sec. 8.2).
+of one frame, merged (paper Sec. 4.3 and Sec. 8.2); given consecutive frames, the
+frame-integrating detector (:mod:`.frames`) adds what they miss.
 """
 
 from __future__ import annotations
@@ -14,10 +15,11 @@ from ...radar.config import RadarConfig
 from ...radar.processing import doppler_velocities_mps, range_bin_to_m
 from .beams import _beam_noise_power, _beam_powers
 from .coherent import _allowed_cells, _reject_sidelobes
+from .frames import MAX_MOVER_SPEED_MPS, _detect_frame_integrated, _frame_integrated_threshold
 from .integrated import _detect_integrated, _gait_window_bins, _n_windows, _unexplained
 from .measure import _measure_detection
 from .record import MovingDetection
-from .spectrum import _check_cube, _doppler_row, _moving_spectrum
+from .spectrum import _check_cube, _check_frames, _doppler_row, _moving_spectrum
 
 __all__ = ["GAIT_HALF_WIDTH_MPS", "detect_moving", "detection_map"]
 
@@ -54,11 +56,14 @@ def detect_moving(
     Two detectors run on the same beamformed range-Doppler data and their detections
     are merged: a coherent one (one Doppler cell, for point-like movers such as cars)
     and a Doppler-integrating one (for Doppler-spread movers such as walking people).
+    Given several consecutive frames, both run on the first and a third,
+    frame-integrating detector adds the weak movers that only the frames together show.
 
     Parameters
     ----------
-    cube : ndarray, complex, shape (loops, tx, rx, samples)
-        One frame, TX in TX-id order (``Capture.radar_cube()``).
+    cube : ndarray, complex, shape (loops, tx, rx, samples) or (frames, loops, tx, rx, samples)
+        One frame, TX in TX-id order (``Capture.radar_cube()``), or consecutive frames
+        starting with the processed one (``Capture.radar_cubes(n)``).
     config : RadarConfig
         Chirp and TDM schedule of the frame.
     array : AntennaArray
@@ -66,7 +71,8 @@ def detect_moving(
     false_alarms_per_frame : float
         Bound on the expected number of noise-only false alarms per frame of *each*
         detector (union bound over every cell, beam and aliasing integer; see Notes), so
-        at most twice this for the merged list. Sets both thresholds.
+        at most twice this for the merged list (three times with several frames).
+        Sets every threshold.
     threshold_db : float, optional
         Fixed threshold of the coherent detector instead, in dB over the per-beam noise
         power (i.e. on ``SNR + 1``).
@@ -102,7 +108,9 @@ def detect_moving(
     -------
     list of MovingDetection
         Coherent detections strongest first, then the Doppler-integrated ones that no
-        coherent detection explains (``doppler_integrated=True``), strongest first.
+        coherent detection explains (``doppler_integrated=True``), strongest first, then
+        (several frames) the frame-integrated ones that neither explains
+        (``frames_integrated > 1``), strongest first. Ranges are at the first frame.
 
     Notes
     -----
@@ -134,6 +142,21 @@ def detect_moving(
     strongest Doppler bin in the window (aliasing resolved there) and elevation 0; the
     SNR is the integrated signal energy over ``N sigma^2``.
 
+    *Frame-integrating detector* (``F > 1`` frames, :mod:`.frames`): per frame, range bin
+    and beam the largest normalised power over the open Doppler rows and aliasing
+    integers (a maximum of ``L n_open`` independent Exp(1) under noise, whatever the
+    mover's Doppler does between frames), summed over the ``F`` frames, the best beam
+    kept per range bin and compared with ``tau_f`` such that the sum of ``F`` such maxima
+    exceeds it with probability ``false_alarms_per_frame / (n_range n_beams)``. Each
+    frame is normalised by its own noise. Detections within the beam of a coherent or
+    Doppler-integrated one and within the range it can have covered by the last frame
+    (:data:`~metamoran.fusion.moving.frames.MAX_MOVER_SPEED_MPS` times the frames' span,
+    plus 2 bins; its velocity is aliased) are set aside as its own. At 0.01 false alarms
+    per frame ``tau_f`` is 15.1 dB for two frames of ``PRESETS["range-320m"]`` (12.1 dB
+    a frame; 17.0 dB for four, 11.0 dB a frame) against 13.6 dB for the coherent cell:
+    a steady target needs about 1.5 dB less in each of two frames, 2.6 dB less in each
+    of four.
+
     Per coherent detection: the aliasing integer (:func:`_resolve_alias`), the TDM
     correction (:func:`metamoran.radar.processing.compensate_tdm_doppler`), FFT
     beamforming over the azimuth ULA and an elevation search over all channels. Ranges
@@ -149,15 +172,13 @@ def detect_moving(
     """
     if not 0.0 < false_alarms_per_frame < 1.0:
         raise ValueError(f"false_alarms_per_frame must be in (0, 1), got {false_alarms_per_frame}")
-    cube = _check_cube(cube, config, array)
-    # FFT order along Doppler (zero velocity at index 0); rows by _doppler_row
-    spectrum = _moving_spectrum(cube, range_window=range_window, doppler_window=doppler_window)
-    n_doppler, n_tx, n_rx, n_range = spectrum.shape
+    frames = _check_frames(cube, config, array)
     n_alias = len(config.tx_order)
-    powers = _beam_powers(spectrum, config, array, fft_order=True)  # (doppler, range, beam)
-    beam_noise = _beam_noise_power(powers, n_alias)  # (range,) noise of one hypothesis
+    # FFT order along Doppler (zero velocity at index 0); rows by _doppler_row
+    spectrum, powers, beam_noise = _normalised_powers(
+        frames[0], config, array, range_window=range_window, doppler_window=doppler_window)
+    n_doppler, n_tx, n_rx, n_range = spectrum.shape
     noise_per_channel = beam_noise / (n_tx * n_rx)
-    powers /= beam_noise[None, :, None].astype(np.float32)
     allowed = _allowed_cells(
         (n_doppler, n_range), config,
         min_range_m=min_range_m, zero_doppler_guard_bins=zero_doppler_guard_bins,
@@ -207,7 +228,38 @@ def detect_moving(
         detections += _unexplained(integrated, detections, config, array, n_range)[
             : max_detections - len(detections)
         ]
+    if len(frames) > 1 and len(detections) < max_detections:
+        spectra, frame_powers = [spectrum], [powers]
+        for frame in frames[1:]:
+            more_spectrum, more_powers, _ = _normalised_powers(
+                frame, config, array, range_window=range_window, doppler_window=doppler_window)
+            spectra.append(more_spectrum)
+            frame_powers.append(more_powers)
+        n_open = int(allowed.any(axis=1).sum())
+        integrated = _detect_frame_integrated(
+            frame_powers, spectra, allowed, config, array,
+            tau=_frame_integrated_threshold(
+                false_alarms_per_frame / (int(allowed.any(axis=0).sum()) * n_beams),
+                n_frames=len(frames), n_hypotheses=n_alias * n_open,
+            ),
+            n_alias=n_alias, resolve_ambiguity=resolve_ambiguity,
+        )
+        reach_m = tuple(MAX_MOVER_SPEED_MPS * f * config.frame_period_s
+                        for f in range(len(frames)))
+        detections += _unexplained(integrated, detections, config, array, n_range,
+                                   reach_m=reach_m)[: max_detections - len(detections)]
     return detections
+
+
+def _normalised_powers(cube: np.ndarray, config: RadarConfig, array: AntennaArray, *,
+                       range_window: str | None, doppler_window: str | None):
+    """Spectrum (FFT order), beam powers over one beam's noise (fftshifted) and that noise
+    (range,) of one checked frame."""
+    spectrum = _moving_spectrum(cube, range_window=range_window, doppler_window=doppler_window)
+    powers = _beam_powers(spectrum, config, array, fft_order=True)  # (doppler, range, beam)
+    beam_noise = _beam_noise_power(powers, len(config.tx_order))  # noise of one hypothesis
+    powers /= beam_noise[None, :, None].astype(np.float32)
+    return spectrum, powers, beam_noise
 
 
 def detection_map(

@@ -162,6 +162,8 @@ def _unexplained(
     config: RadarConfig,
     array: AntennaArray,
     n_range: int,
+    *,
+    reach_m: tuple[float, ...] = (0.0,),
 ) -> list[MovingDetection]:
     """Integrated detections that no coherent detection explains.
 
@@ -169,7 +171,11 @@ def _unexplained(
     widths, or when its energy is below what a coherent detection's range sidelobes
     can leave there: a point target's power summed over all Doppler bins is at most
     ``1 / 0.405`` times its peak cell (a rectangular window's half-bin scalloping), times
-    the range sidelobe bound :func:`_sidelobe_envelope`.
+    the range sidelobe bound :func:`_sidelobe_envelope`. ``reach_m`` (the
+    frame-integrating detector: per integrated frame, how far a mover may have gone
+    since the first) widens both: in frame ``f`` the coherent detection may lie up to
+    ``reach_m[f]`` nearer or farther (its velocity is aliased, so its path is not known),
+    and the sidelobe bounds of the frames add up.
     """
     range_bin_m = float(range_bin_to_m(1.0, config, n_range) - range_bin_to_m(0.0, config, n_range))
     aperture_m = array.azimuth_ula()[0].size * array.element_spacing_m
@@ -179,11 +185,13 @@ def _unexplained(
         energy = 10.0 ** (det.snr_db / 10.0)
         explained = False
         for other in coherent:
-            d_range_bins = (det.range_m - other.range_m) / range_bin_m
-            near = abs(d_range_bins) <= 2.0 and (
+            gap_m = abs(det.range_m - other.range_m)
+            offsets = [max(gap_m - reach, 0.0) / range_bin_m for reach in reach_m]
+            near = min(offsets) <= 2.0 and (
                 abs(math.sin(det.azimuth_rad) - math.sin(other.azimuth_rad)) <= sin_tol
             )
-            bound = 10.0 ** (other.snr_db / 10.0) / 0.405 * _sidelobe_envelope(d_range_bins)
+            bound = 10.0 ** (other.snr_db / 10.0) / 0.405 * sum(
+                _sidelobe_envelope(d) for d in offsets)
             if near or energy < bound:
                 explained = True
                 break

@@ -69,7 +69,8 @@ def moving_to_json(
     Each entry has the contract's keys ``range_m``, ``azimuth_deg``, ``velocity_mps``,
     ``snr_db`` and the optional ``elevation_deg``; detections beyond
     ``camera_useful_range_m`` also carry ``pan_deg`` and ``tilt_deg`` (see
-    :func:`pan_tilt_rad`) to point a zoom camera.
+    :func:`pan_tilt_rad`) to point a zoom camera, and those only several frames together
+    showed carry ``frames_integrated`` (their number).
     """
     entries = []
     for det in detections:
@@ -84,6 +85,8 @@ def moving_to_json(
             pan_rad, tilt_rad = pan_tilt_rad(det, camera_position_m=camera_position_m)
             entry["pan_deg"] = round(math.degrees(pan_rad), 3)
             entry["tilt_deg"] = round(math.degrees(tilt_rad), 3)
+        if det.frames_integrated > 1:
+            entry["frames_integrated"] = int(det.frames_integrated)
         entries.append(entry)
     return entries
 
@@ -103,7 +106,9 @@ def moving_objects(
     capture : Capture
         The capture (its config, array and extrinsics are used).
     cube : ndarray, optional
-        The (calibrated) frame; ``capture.radar_cube()`` when absent.
+        The (calibrated) frame, or consecutive frames from it (frames, loops, tx, rx,
+        samples) for the frame-integrating detector; ``capture.radar_cube()`` when
+        absent.
     objects : list of ObjectResult, optional
         The camera objects of a fusion run. Those without a depth (status
         ``not_found``) whose azimuth span overlaps a moving detection get the

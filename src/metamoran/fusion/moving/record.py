@@ -32,6 +32,11 @@ class MovingDetection:
         Found by the Doppler-integrating detector only (a Doppler-spread target such as
         a walker); its elevation is not estimated (0) and its velocity is that of the
         strongest Doppler bin.
+    frames_integrated : int
+        Frames whose powers were summed to find it: 1 for the single-frame detectors,
+        more for the frame-integrating one (:mod:`metamoran.fusion.moving.frames`;
+        aliasing integer and azimuth chosen over the frames together, elevation not
+        estimated (0), range at the first frame's time, SNR of the summed frames).
     """
 
     range_m: float
@@ -40,6 +45,7 @@ class MovingDetection:
     velocity_mps: float
     snr_db: float
     doppler_integrated: bool = False
+    frames_integrated: int = 1
 
     @property
     def position_m(self) -> np.ndarray:

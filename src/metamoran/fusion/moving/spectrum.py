@@ -28,6 +28,23 @@ def _check_cube(cube: np.ndarray, config: RadarConfig, array: AntennaArray) -> n
     return cube.astype(np.complex64, copy=False)
 
 
+def _check_frames(
+    frames: np.ndarray, config: RadarConfig, array: AntennaArray
+) -> tuple[np.ndarray, ...]:
+    """One frame (loops, tx, rx, samples) or consecutive frames (frames, loops, tx, rx,
+    samples), checked: a tuple of complex64 frames, the processed one first."""
+    frames = np.asarray(frames)
+    if frames.ndim == 5:
+        if frames.shape[0] < 1:
+            raise ValueError("radar frames: expected at least one frame, found 0")
+        return tuple(_check_cube(frame, config, array) for frame in frames)
+    if frames.ndim != 4:
+        expected = (config.n_loops, array.n_tx, array.n_rx, config.n_samples)
+        raise ValueError(f"radar cube shape: expected {expected} or (frames, *{expected}), "
+                         f"found {frames.shape}")
+    return (_check_cube(frames, config, array),)
+
+
 def _moving_spectrum(
     cube: np.ndarray, *, range_window: str | None, doppler_window: str | None
 ) -> np.ndarray:

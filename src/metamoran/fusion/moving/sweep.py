@@ -22,7 +22,11 @@ __all__ = ["SweepCapture", "RangeSweep", "sweep_detection_range"]
 
 @dataclass(frozen=True)
 class SweepCapture:
-    """One simulated frame of a range sweep and the truth of its moving target.
+    """One simulated frame (or run of frames) of a range sweep and the truth of its
+    moving target.
+
+    ``cube`` is (loops, tx, rx, samples), or (frames, loops, tx, rx, samples) for the
+    frame-integrating detector (:func:`detect_moving`).
 
     ``truth_range_m`` is the target's depth (its nearest scatterer, the paper's d*),
     ``truth_azimuth_rad`` the azimuth of its centroid and ``truth_azimuth_span_rad``
@@ -111,6 +115,7 @@ def sweep_detection_range(
     scenario: str = "long-range-moving",
     match_range_m: float = 3.0,
     match_azimuth_deg: float = 1.5,
+    n_frames: int = 1,
     **detect_options: object,
 ) -> dict[str, RangeSweep]:
     """Detect a moving target of each class at each range: SNR and range error curves.
@@ -130,6 +135,9 @@ def sweep_detection_range(
         rendered by :func:`metamoran.sim.radar_signal.simulate_scene`.
     scenario : str
         Scenario of the default ``simulate``.
+    n_frames : int
+        Consecutive frames the default ``simulate`` renders and :func:`detect_moving`
+        integrates (1: one frame, the paper's processing).
     match_range_m, match_azimuth_deg : float
         A detection is the target's when within these of its true depth and of its
         azimuth span (a car's strongest scatterer may lie a few metres behind its
@@ -150,7 +158,9 @@ def sweep_detection_range(
     ranges_m = np.asarray(ranges_m, dtype=float)
     if ranges_m.ndim != 1 or np.any(np.diff(ranges_m) <= 0):
         raise ValueError("ranges_m must be a 1-D ascending sequence")
-    simulate = _scenario_simulator(scenario) if simulate is None else simulate
+    if n_frames < 1:
+        raise ValueError(f"n_frames must be >= 1, got {n_frames}")
+    simulate = _scenario_simulator(scenario, n_frames) if simulate is None else simulate
     sweeps = {}
     for label in labels:
         shape = (len(ranges_m), len(seeds))
@@ -190,8 +200,9 @@ def _match_target(
     return max(close, key=lambda det: det.snr_db) if close else None
 
 
-def _scenario_simulator(scenario: str):
-    """``simulate(label, range_m, seed)`` on the simulator's scenario scenes."""
+def _scenario_simulator(scenario: str, n_frames: int = 1):
+    """``simulate(label, range_m, seed)`` on the simulator's scenario scenes: ``n_frames``
+    consecutive complete frames (one: a 4-D cube)."""
     from ...radar.array import mmwcas_array
     from ...sim.radar_signal import simulate_scene
     from ...sim.scenarios import make_scene, scene_config
@@ -201,11 +212,14 @@ def _scenario_simulator(scenario: str):
     def simulate(label: str, range_m: float, seed: int) -> SweepCapture:
         scene = make_scene(scenario, seed=seed, label=label, distance_m=range_m)
         config = scene_config(scene)
+        if n_frames > 1:
+            config = config.with_(n_frames=n_frames)
         target = next(o for o in scene.objects if o.instance_id == scene.meta["target_id"])
         positions_m = np.asarray(target.scatterers.positions_m)
         centroid_m = positions_m.mean(axis=0)
         line_of_sight = centroid_m / np.linalg.norm(centroid_m)
-        cube = simulate_scene(scene, config=config, array=array, n_frames=1, seed=seed)[0]
+        cube = simulate_scene(scene, config=config, array=array, n_frames=n_frames, seed=seed)
+        cube = cube[0] if n_frames == 1 else cube
         azimuths = np.arctan2(positions_m[:, 0], positions_m[:, 1])
         return SweepCapture(
             cube=cube,
