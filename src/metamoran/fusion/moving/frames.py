@@ -13,6 +13,11 @@ the statistic is for slow movers (a 1.4 m/s walker moves 0.14 m per 0.1 s frame,
 fifth of a 70 cm range bin); fast movers are strong enough for one frame, and a
 frame-integrated detection where they can have gone by a later frame is set aside as
 theirs (:data:`MAX_MOVER_SPEED_MPS`, :func:`metamoran.fusion.moving.integrated._unexplained`).
+
+References
+----------
+Paper Sec. 8.2 (moving objects to 305 m; "given enough signal integration" the long-range
+errors should fall); Richards, *Fundamentals of Radar Signal Processing*, Sec. 6.3.
 """
 
 from __future__ import annotations
