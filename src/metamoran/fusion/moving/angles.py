@@ -80,13 +80,8 @@ def _resolve_alias_and_azimuth(
     else:
         row = int(np.flatnonzero(candidates == 0)[0])
     spectrum = spectra[row]
-    n_fft = spectrum.size
-    peak = int(np.argmax(spectrum))
-    logs = _log_power(spectrum)
-    frac = parabolic_offset(logs[peak - 1], logs[peak], logs[(peak + 1) % n_fft])
-    k = (peak + frac + n_fft / 2) % n_fft - n_fft / 2
-    sin_az = np.clip(-k * config.wavelength_m / (n_fft * array.element_spacing_m), -1.0, 1.0)
-    return int(candidates[row]), float(np.arcsin(sin_az))
+    return int(candidates[row]), _beam_azimuth_rad(spectrum, int(np.argmax(spectrum)),
+                                                   config, array)
 
 
 def _alias_beam_spectra(
@@ -133,17 +128,26 @@ def _estimate_angles(
     tx_index, rx_index = array.azimuth_ula()
     ula = channels[tx_index, rx_index]
     n_fft = int(2 ** math.ceil(math.log2(len(ula) * oversample)))
-    # Phase along the ULA is -2 pi n spacing sin(az) / lambda; the FFT's kernel
-    # exp(-j 2 pi k n / N) matches it at k = -N spacing sin(az) / lambda.
     spectrum = np.abs(sp_fft.fft(ula, n_fft)) ** 2
-    peak = int(np.argmax(spectrum))
-    logs = _log_power(spectrum)
-    frac = parabolic_offset(logs[peak - 1], logs[peak], logs[(peak + 1) % n_fft])
-    k = (peak + frac + n_fft / 2) % n_fft - n_fft / 2
-    sin_az = np.clip(-k * config.wavelength_m / (n_fft * array.element_spacing_m), -1.0, 1.0)
-    azimuth_rad = float(np.arcsin(sin_az))
+    azimuth_rad = _beam_azimuth_rad(spectrum, int(np.argmax(spectrum)), config, array)
     elevation_rad, power = _search_elevation(channels, azimuth_rad, config, array)
     return azimuth_rad, elevation_rad, power
+
+
+def _beam_azimuth_rad(
+    powers: np.ndarray, peak: int, config: RadarConfig, array: AntennaArray
+) -> float:
+    """Azimuth of beam ``peak`` of the FFT beam powers ``powers`` (n_fft,) over virtual
+    positions spaced ``array.element_spacing_m``, refined by a parabola through the log
+    powers of it and its two neighbours (wrapping around)."""
+    n_fft = powers.size
+    logs = _log_power(powers)
+    frac = parabolic_offset(logs[peak - 1], logs[peak], logs[(peak + 1) % n_fft])
+    k = (peak + frac + n_fft / 2) % n_fft - n_fft / 2
+    # Phase along the ULA is -2 pi n spacing sin(az) / lambda; the FFT's kernel
+    # exp(-j 2 pi k n / N) matches it at k = -N spacing sin(az) / lambda.
+    sin_az = np.clip(-k * config.wavelength_m / (n_fft * array.element_spacing_m), -1.0, 1.0)
+    return float(np.arcsin(sin_az))
 
 
 def _search_elevation(

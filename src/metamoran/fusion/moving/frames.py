@@ -25,11 +25,10 @@ from __future__ import annotations
 import numpy as np
 
 from ...radar.array import AntennaArray
-from ...radar.cfar import max_exponential_sum_threshold, parabolic_offset
+from ...radar.cfar import max_exponential_sum_threshold
 from ...radar.config import RadarConfig
-from ...radar.processing import range_bin_to_m
 from .angles import _resolve_alias_and_azimuth
-from .integrated import _harmonic_number
+from .integrated import _harmonic_number, _map_range_m, _range_peaks
 from .record import MovingDetection
 from .spectrum import _doppler_row
 
@@ -99,16 +98,10 @@ def _detect_frame_integrated(
     maxima = [_frame_maxima(powers, open_rows) for powers in frame_powers]
     total = np.sum(maxima, axis=0, dtype=np.float64)
     per_range = total.max(axis=1)
-    range_ok = allowed.any(axis=0)
-    left = np.concatenate([[-np.inf], per_range[:-1]])
-    right = np.concatenate([per_range[1:], [-np.inf]])
-    candidates = np.flatnonzero((per_range > tau) & range_ok & (per_range >= left)
-                                & (per_range >= right))
     noise_mean = _frame_noise_mean(len(maxima), n_alias * int(open_rows.sum()))
     rows = np.flatnonzero(open_rows)
-    logs = np.log(np.maximum(per_range, np.finfo(float).tiny))
     found = []
-    for range_bin in candidates[np.argsort(-per_range[candidates])]:
+    for range_bin in _range_peaks(per_range, allowed.any(axis=0), tau):
         beam = int(np.argmax(total[range_bin]))
         doppler_bins = [int(rows[np.argmax(p[rows, range_bin, beam])]) for p in frame_powers]
         measured_mps = [(d - config.n_loops // 2) * config.velocity_resolution_mps
@@ -119,12 +112,7 @@ def _detect_frame_integrated(
             measured_mps, config, array, resolve_ambiguity=resolve_ambiguity)
         strongest = int(np.argmax([m[range_bin, beam] for m in maxima]))
         velocity_mps = measured_mps[strongest] + 2 * alias * config.max_velocity_mps
-        frac = 0.0
-        if 0 < range_bin < per_range.size - 1:
-            frac = float(parabolic_offset(logs[range_bin - 1], logs[range_bin],
-                                          logs[range_bin + 1]))
-        beat_range_m = float(range_bin_to_m(range_bin + frac, config, config.n_samples))
-        range_m = (beat_range_m - velocity_mps * config.adc_start_freq_hz / config.slope_hz_per_s
+        range_m = (_map_range_m(per_range, int(range_bin), velocity_mps, config)
                    - velocity_mps * (len(maxima) - 1) / 2 * config.frame_period_s)
         snr = float(per_range[range_bin]) - noise_mean
         found.append(MovingDetection(

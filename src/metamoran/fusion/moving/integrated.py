@@ -18,7 +18,7 @@ from ...radar.array import AntennaArray
 from ...radar.cfar import parabolic_offset
 from ...radar.config import RadarConfig
 from ...radar.processing import range_bin_to_m
-from .angles import _log_power, _resolve_alias
+from .angles import _beam_azimuth_rad, _log_power, _resolve_alias
 from .coherent import _sidelobe_envelope
 from .record import MovingDetection
 from .spectrum import _doppler_row
@@ -63,14 +63,9 @@ def _detect_integrated(
         starts = np.arange(n_doppler)
     best_window = sums.max(axis=2)  # (window, range)
     per_range = best_window.max(axis=0)
-    range_ok = allowed.any(axis=0)
-    left = np.concatenate([[-np.inf], per_range[:-1]])
-    right = np.concatenate([per_range[1:], [-np.inf]])
-    candidates = np.nonzero((per_range > tau) & range_ok & (per_range >= left)
-                            & (per_range >= right))[0]
     noise_mean = window_bins * _harmonic_number(len(config.tx_order))
     found = []
-    for range_bin in candidates[np.argsort(-per_range[candidates])]:
+    for range_bin in _range_peaks(per_range, allowed.any(axis=0), tau):
         w = int(np.argmax(best_window[:, range_bin]))
         beam = int(np.argmax(sums[w, range_bin]))
         rows = (starts[w] + np.arange(window_bins)) % n_doppler
@@ -84,6 +79,30 @@ def _detect_integrated(
             )
         )
     return found
+
+
+def _range_peaks(per_range: np.ndarray, range_ok: np.ndarray, tau: float) -> np.ndarray:
+    """Range bins of ``per_range`` over ``tau``, open and not below either neighbour,
+    strongest first."""
+    left = np.concatenate([[-np.inf], per_range[:-1]])
+    right = np.concatenate([per_range[1:], [-np.inf]])
+    candidates = np.nonzero((per_range > tau) & range_ok & (per_range >= left)
+                            & (per_range >= right))[0]
+    return candidates[np.argsort(-per_range[candidates])]
+
+
+def _map_range_m(per_range: np.ndarray, range_bin: int, velocity_mps: float,
+                 config: RadarConfig) -> float:
+    """Range of peak ``range_bin`` of an integrated map's ``per_range`` profile: a
+    parabola through the log values of it and its neighbours, corrected for the
+    range-Doppler coupling of the beat frequency (``R_measured - v f0 / S``)."""
+    logs = _log_power(per_range)
+    frac_range = 0.0
+    if 0 < range_bin < per_range.size - 1:
+        frac_range = float(parabolic_offset(logs[range_bin - 1], logs[range_bin],
+                                            logs[range_bin + 1]))
+    beat_range_m = float(range_bin_to_m(range_bin + frac_range, config, config.n_samples))
+    return beat_range_m - velocity_mps * config.adc_start_freq_hz / config.slope_hz_per_s
 
 
 def _open_row_sum(powers: np.ndarray, open_rows: np.ndarray) -> np.ndarray:
@@ -126,29 +145,18 @@ def _measure_integrated(
     resolve_ambiguity: bool,
 ) -> MovingDetection:
     """Range and azimuth of an integrated peak (parabolic in the integrated map)."""
-    n_range, n_fft = window_sums.shape
-    logs = _log_power(per_range)
-    frac_range = 0.0
-    if 0 < range_bin < n_range - 1:
-        frac_range = float(parabolic_offset(logs[range_bin - 1], logs[range_bin],
-                                            logs[range_bin + 1]))
-    beam_logs = _log_power(window_sums[range_bin].astype(float))
-    frac_beam = float(parabolic_offset(beam_logs[beam - 1], beam_logs[beam],
-                                       beam_logs[(beam + 1) % n_fft]))
-    k = (beam + frac_beam + n_fft / 2) % n_fft - n_fft / 2
-    # beam k of the FFT over positions spaced element_spacing_m (see _estimate_angles)
-    sin_az = np.clip(-k * config.wavelength_m / (n_fft * array.element_spacing_m), -1.0, 1.0)
+    # beam of the FFT over positions spaced element_spacing_m (see _estimate_angles)
+    azimuth_rad = _beam_azimuth_rad(window_sums[range_bin].astype(float), beam, config, array)
     n_loops = config.n_loops
     measured_velocity_mps = (doppler_bin - n_loops // 2) * config.velocity_resolution_mps
     alias = 0
     if resolve_ambiguity:
         alias = _resolve_alias(doppler_row[:, :, range_bin], measured_velocity_mps, config, array)
     velocity_mps = measured_velocity_mps + 2 * alias * config.max_velocity_mps
-    beat_range_m = float(range_bin_to_m(range_bin + frac_range, config, config.n_samples))
-    range_m = beat_range_m - velocity_mps * config.adc_start_freq_hz / config.slope_hz_per_s
+    range_m = _map_range_m(per_range, range_bin, velocity_mps, config)
     return MovingDetection(
         range_m=float(range_m),
-        azimuth_rad=float(np.arcsin(sin_az)),
+        azimuth_rad=azimuth_rad,
         elevation_rad=0.0,
         velocity_mps=float(velocity_mps),
         snr_db=float(10.0 * np.log10(max(snr, 1e-3))),
