@@ -184,11 +184,12 @@ bound; a detection at the paper's range itself is then what "farthest detected r
 frame ~18 s: their PO facets). The whole test takes ~90 s CPU."""
 
 
-def _farthest_detected_m(label):
+def _farthest_detected_m(label, n_frames=1):
     """Farthest swept range at which :func:`detect_moving` finds the target in at least
     half of :data:`MOVING_SEEDS`, with the sweep itself (full ``long-range-moving`` scenes:
     clutter, ground multipath, thermal noise, int16 quantisation; the detector's default
-    0.01 false alarms per frame, coherent and Doppler-integrating detectors).
+    0.01 false alarms per frame, coherent and Doppler-integrating detectors; with
+    ``n_frames`` > 1 consecutive frames, also the frame-integrating one).
 
     Not "every range up to it" (``RangeSweep.max_detection_range_m``): with a 1 m radar
     the ground bounce puts fades into the range axis (the paper's stop sign too shows
@@ -196,7 +197,7 @@ def _farthest_detected_m(label):
     Returns NaN when no swept range qualifies.
     """
     sweep = sweep_detection_range(MOVING_RANGES_M[label], labels=(label,),
-                                  seeds=MOVING_SEEDS)[label]
+                                  seeds=MOVING_SEEDS, n_frames=n_frames)[label]
     rates = sweep.detection_rate
     print(f"moving {label}: range {sweep.range_m} m, detected in {rates} of seeds "
           f"{MOVING_SEEDS}, median SNR {np.round(sweep.median_snr_db(), 1)} dB")
@@ -221,6 +222,15 @@ def test_moving_target_detected_near_paper_range(label, paper_range_m):
     farthest_m = _farthest_detected_m(label)
     print(f"moving {label}: farthest detected {farthest_m} m (paper {paper_range_m} m)")
     assert 0.75 * paper_range_m <= farthest_m <= 1.25 * paper_range_m
+
+
+def test_moving_person_detected_near_paper_range_over_four_frames():
+    """The same criterion with the frame-integrating detector over 4 frames (0.4 s,
+    ``metamoran run --moving-frames 4``): 172 m in both seeds, 229 m in seed 2 only
+    (SNR 13.5 dB against the 13.4 dB that 4 frames need: a thin margin, in the 1 m
+    radar's 225-245 m two-ray lobe), 286 m in neither; ~50 s CPU."""
+    farthest_m = _farthest_detected_m("person", n_frames=4)
+    assert 0.75 * 229.0 <= farthest_m <= 1.25 * 229.0
 
 
 # --- static targets in clutter (paper Sec. 9.3) ------------------------------------------
