@@ -41,7 +41,9 @@ TOLERANCE = 1e-6
 def _literal_chirps(scatterers, config, tx, loop, *, frame=0, mismatch=None):
     """The moving model written out: (n_rx, n_samples) complex128 and sum_k |A_k| (n_rx,).
 
-    Per RX and scatterer: position at the chirp's ADC start, exact bistatic delay tau and
+    Per RX and scatterer: position and velocity at the chirp's ADC start
+    (:meth:`ScattererSet.positions_at`, checked against the formula in
+    ``test_swaying_limbs_match_the_literal_model_in_every_frame``), exact bistatic delay tau and
     its rate, amplitude from the radar equation with element gains and the IF response
     at the beat frequency, s = A exp(j (2 pi (f0 tau - S tau^2 / 2) + omega n + beta n^2)),
     omega = 2 pi (S tau + f0 dtau/dt) / fs, beta = 2 pi S (dtau/dt) / fs^2.
@@ -55,9 +57,9 @@ def _literal_chirps(scatterers, config, tx, loop, *, frame=0, mismatch=None):
     magnitude = np.zeros(ARRAY.n_rx)
     gain = np.ones((ARRAY.n_tx, ARRAY.n_rx)) if mismatch is None else mismatch.gain
     delay = np.zeros((ARRAY.n_tx, ARRAY.n_rx)) if mismatch is None else mismatch.delay_s
-    for p, v, a in zip(scatterers.positions_m, scatterers.velocities_mps,
-                       scatterers.sqrt_rcs_m, strict=True):
-        p0 = p + v * t0
+    at_chirp = zip(scatterers.positions_at([t0])[:, 0], scatterers.velocities_at([t0])[:, 0],
+                   scatterers.sqrt_rcs_m, strict=True)
+    for p0, v, a in at_chirp:
         for rx in range(ARRAY.n_rx):
             to_tx, to_rx = p0 - ARRAY.tx_positions_m[tx], p0 - ARRAY.rx_positions_m[rx]
             r_t, r_r = np.linalg.norm(to_tx), np.linalg.norm(to_rx)
@@ -123,6 +125,33 @@ def test_several_velocity_groups_and_channel_mismatch_match_the_literal_model():
     scatterers = concat_scatterers([torso, arm, leg, car])
     mismatch = random_channel_mismatch(np.random.default_rng(9))
     _assert_matches_literal(scatterers, config, CHECKS, n_frames=2, mismatch=mismatch)
+
+
+def test_swaying_limbs_match_the_literal_model_in_every_frame():
+    config = PRESETS["range-320m"]
+    # a walker's parts at 150 m: torso uniform, two legs and an arm swinging at the gait
+    # rate (several orders of the Taylor sum: their Doppler moves through the frame)
+    velocity = np.array([0.6, -1.3, 0.0])
+    rate = 2 * np.pi * 0.95
+    torso = _rigid_body(np.array([10.0, 150.0, 0.2]), velocity, size_m=0.4, seed=6)
+    legs = [_rigid_body(np.array([10.0 + dx, 150.0, -0.6]), velocity, size_m=0.2, n=n,
+                        seed=7 + k).with_sway(c * velocity / rate, rate_rad_per_s=rate,
+                                              phase_rad=phase)
+            for k, (dx, n, c, phase) in enumerate([(-0.1, 9, 0.8, 0.3), (0.1, 3, -0.8, 0.3),
+                                                    (0.25, 4, 0.5, 2.0)])]
+    assert len(legs[0]) >= _MIN_FACTORED_GROUP > len(legs[1])
+    walker = concat_scatterers([torso, *legs])
+    checks = [(0, 0, 0), (0, 7, 63), (2, 11, 20), (3, 4, 41)]
+    _assert_matches_literal(walker, config, checks, n_frames=4)
+    # the literal placement is the sway written out: p + v t + a (sin(W t + phi) - sin phi)
+    t = np.array([0.0, 0.13, 0.37])
+    a = 0.8 * velocity / rate
+    expected = (legs[0].positions_m[0] + velocity * t[:, None]
+                + a * (np.sin(rate * t + 0.3) - np.sin(0.3))[:, None])
+    np.testing.assert_allclose(legs[0].positions_at(t)[0], expected, atol=1e-12)
+    step = 1e-6
+    numeric = (legs[0].positions_at(t + step) - legs[0].positions_at(t - step)) / (2 * step)
+    np.testing.assert_allclose(legs[0].velocities_at(t), numeric, atol=1e-6)
 
 
 def test_mover_near_maximum_range_matches_the_literal_model_across_the_if_edge():

@@ -7,7 +7,7 @@ import pytest
 
 from metamoran.radar.config import PRESETS
 from metamoran.sim.bundle import object_truth
-from metamoran.sim.objects import make_car, make_person
+from metamoran.sim.objects import gait_rate_rad_per_s, make_car, make_person, with_ground_bounce
 from metamoran.sim.scenarios import (
     GROUND_Z_M,
     LONG_RANGE_MOVING_DISTANCES_M,
@@ -205,6 +205,40 @@ def test_rcs_of_the_object_models_matches_literature_ranges():
                     rng=np.random.default_rng(s)).scatterers.total_rcs_dbsm
            for s, y in enumerate(np.random.default_rng(3).uniform(0, 2 * np.pi, 8))]
     assert 0.0 <= np.median(car) <= 20.0
+
+
+def test_a_walkers_limbs_swing_through_the_gait_cycle():
+    """Legs +-0.8, arms -+0.5, torso +0.14 (twice a cycle) of the walking velocity about
+    the body's uniform motion, at Boulic's gait rate (0.95 Hz at 1.4 m/s, 1.75 m); the
+    sway returns every cycle and the ground images carry it; a standing person has none."""
+    lam = PRESETS["range-320m"].wavelength_m
+    velocity = np.array([0.0, -1.4, 0.0])
+    rate = gait_rate_rad_per_s(1.4, hip_height_m=0.49 * 1.75)
+    assert 2 * np.pi * 0.94 < rate < 2 * np.pi * 0.96
+    person = make_person(1, np.array([2.0, 150.0, GROUND_Z_M]), velocity_mps=velocity,
+                         wavelength_m=lam, rng=np.random.default_rng(0), gait_phase=0.25)
+    scatterers = person.scatterers
+    assert scatterers.sways.all()
+    factors = scatterers.velocities_at([0.0])[:, 0, 1] / velocity[1]
+    # at a quarter cycle: legs at 1.8 and 0.2, arms at 0.5 and 1.5, torso at 1 + 0.14 sin(pi)
+    np.testing.assert_allclose(sorted(set(np.round(factors, 6))), [0.2, 0.5, 1.0, 1.5, 1.8],
+                               atol=1e-6)
+    period_s = 2 * np.pi / rate
+    times = np.array([0.0, 0.37, period_s, 3 * period_s])
+    shift = scatterers.positions_at(times) - scatterers.positions_m[:, None]
+    np.testing.assert_allclose(shift[:, 2:], np.broadcast_to(velocity * times[2:, None],
+                                                             shift[:, 2:].shape), atol=1e-9)
+    legs = np.isclose(factors, 1.8)
+    assert np.abs(shift[legs, 1] - velocity * 0.37).max() > 0.1  # a leg is off its mean path
+    assert np.ptp(scatterers.velocities_at(np.linspace(0, period_s, 50))[legs, :, 1]) > 2.0
+    bounced = with_ground_bounce(make_person, 1, np.array([2.0, 150.0, GROUND_Z_M]),
+                                 ground_z_m=GROUND_Z_M, velocity_mps=velocity,
+                                 wavelength_m=lam, rng=np.random.default_rng(0),
+                                 gait_phase=0.25)
+    assert bounced.scatterers.sways.all()
+    standing = make_person(1, np.array([2.0, 50.0, GROUND_Z_M]), wavelength_m=lam,
+                           rng=np.random.default_rng(0))
+    assert not standing.scatterers.moves.any()
 
 
 def test_scene_objects_carry_their_ground_bounce():

@@ -32,6 +32,7 @@ __all__ = [
     "SurfaceSamples",
     "cast_rays",
     "surface_points",
+    "surface_points_by_primitive",
     "heading_vector",
     "car_surfaces",
     "person_surfaces",
@@ -550,12 +551,22 @@ def surface_points(primitives: tuple | list, spacing_m: float) -> SurfaceSamples
     Notes
     -----
     The radar simulator places scattering centres on these points (paper Sec. 4.1
-    models an object as a set of reflectors on its visible surface).
+    models an object as a set of reflectors on its visible surface). The points of
+    :func:`surface_points_by_primitive`, concatenated in primitive order.
     """
-    spacing_m = _positive(spacing_m, "spacing_m")
-    if len(primitives) == 0:
+    parts = surface_points_by_primitive(primitives, spacing_m)
+    if not parts:
         empty = np.zeros((0, 3))
         return SurfaceSamples(empty, empty.copy(), np.zeros(0))
+    return _concat_samples(parts)
+
+
+def surface_points_by_primitive(primitives: tuple | list, spacing_m: float
+                                ) -> list[SurfaceSamples]:
+    """The samples of :func:`surface_points`, one :class:`SurfaceSamples` per primitive
+    (in order; points buried in another primitive dropped), e.g. to move each limb's
+    points with that limb."""
+    spacing_m = _positive(spacing_m, "spacing_m")
     parts = []
     for index, primitive in enumerate(primitives):
         samples = primitive.sample_surface(spacing_m)
@@ -564,7 +575,7 @@ def surface_points(primitives: tuple | list, spacing_m: float) -> SurfaceSamples
             if other_index != index:
                 buried |= other.contains(samples.points_m)
         parts.append(SurfaceSamples(*(array[~buried] for array in samples)))
-    return _concat_samples(parts)
+    return parts
 
 
 def cast_rays(

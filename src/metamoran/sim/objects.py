@@ -37,6 +37,7 @@ from __future__ import annotations
 
 import copy
 import dataclasses
+import itertools
 from collections.abc import Callable
 
 import numpy as np
@@ -57,6 +58,7 @@ from .scene import SceneObject
 __all__ = [
     "make_car",
     "make_person",
+    "gait_rate_rad_per_s",
     "make_stop_sign",
     "make_facade",
     "make_lamp_post",
@@ -168,6 +170,18 @@ def _diffuse_on(
     return diffuse_scatterers(
         samples.points_m, samples.normals, samples.area_m2, sigma0=sigma0, rng=rng
     )
+
+
+def _diffuse_by_primitive(
+    primitives: tuple, *, spacing_m: float, sigma0: float, rng: np.random.Generator
+) -> list[ScattererSet]:
+    """:func:`_diffuse_on`'s scatterers (the same draws from ``rng``), split by the
+    primitive they lie on."""
+    pieces = geometry.surface_points_by_primitive(primitives, spacing_m)
+    points, normals, area = (np.concatenate(arrays) for arrays in zip(*pieces, strict=True))
+    together = diffuse_scatterers(points, normals, area, sigma0=sigma0, rng=rng)
+    edges = np.cumsum([0] + [len(piece.points_m) for piece in pieces])
+    return [together.select(slice(lo, hi)) for lo, hi in itertools.pairwise(edges)]
 
 
 def _rect_facets(
@@ -342,6 +356,36 @@ def make_car(
                      velocity_mps=velocity, of_interest=of_interest)
 
 
+_TORSO_SWAY = 0.14
+"""Torso velocity swing of a walker, as a fraction of the walking speed: +-0.2 m/s at
+1.4 m/s (van Dorp and Groen, "Human walking estimation with radar", IEE Proc. Radar
+Sonar Navig. 150(5), 2003), twice per gait cycle."""
+
+_HIP_HEIGHT = 0.49
+"""Hip (thigh) height as a fraction of body height: the legs of
+:func:`metamoran.sim.geometry.person_surfaces`."""
+
+
+def gait_rate_rad_per_s(speed_mps: float, *, hip_height_m: float) -> float:
+    """Angular frequency of a walker's gait cycle (one stride: two steps), rad/s.
+
+    Boulic's relative cycle length ``RL_c = 1.346 sqrt(RV)`` in hip heights ``H_t``,
+    ``RV = v / H_t`` the relative speed (per second), so the cycle lasts
+    ``RL_c H_t / v`` seconds: ``Omega = 2 pi v / (1.346 sqrt(v H_t))``. A 1.75 m walker
+    (hip 0.86 m) at 1.4 m/s takes a 1.47 m stride at 0.95 Hz.
+
+    References
+    ----------
+    R. Boulic, N. Magnenat-Thalmann, D. Thalmann, "A global human walking model with
+    real-time kinematic personification", The Visual Computer 6(6), 1990, Sec. 3.
+    """
+    if speed_mps <= 0 or hip_height_m <= 0:
+        raise ValueError(f"speed_mps and hip_height_m must be > 0, got {speed_mps}, "
+                         f"{hip_height_m}")
+    cycle_length_m = 1.346 * np.sqrt(speed_mps / hip_height_m) * hip_height_m
+    return float(2.0 * np.pi * speed_mps / cycle_length_m)
+
+
 def make_person(
     instance_id: int,
     base_m: object,
@@ -376,7 +420,7 @@ def make_person(
     height_m : float
         Body height.
     gait_phase : float, optional
-        Phase of the gait cycle in [0, 1) for a walking person.
+        Phase of the gait cycle in [0, 1) at time 0, for a walking person.
     color_rgb : tuple
         Clothing colour.
 
@@ -391,23 +435,33 @@ def make_person(
     GO specular point (:func:`curved_panel_scatterer`) with its horizontal radius from
     the cylinder and a vertical radius of curvature of 1 m (limbs), 0.5 m (torso) or the
     head's radius, skin reflectivity 0.6. The total is about -4 dBsm (REFERENCE.md §1:
-    pedestrians -10..0 dBsm). Walking: within a 50 ms frame the gait is frozen; limbs
-    move at the torso speed times (1 + 0.8 sin(2 pi phase)) for one leg and the
-    opposite for the other (arms +-0.5), Chen (2011) ch. 4 (Boulic model: limb speeds up
-    to ~2x the torso speed), which spreads a walker's Doppler over several bins.
+    pedestrians -10..0 dBsm). Walking, each segment and the clothing on it sway about
+    the body's uniform motion (:meth:`ScattererSet.with_sway`): its velocity is
+    ``v (1 + c sin(h theta(t)))``, ``theta(t) = Omega t + 2 pi phase``, with ``c = +-0.8``
+    for the legs, ``-+0.5`` for the arms (``h = 1``; Chen (2011) ch. 4, Boulic model:
+    limb speeds up to ~2x the torso speed) and ``c = 0.14`` for the torso, neck and
+    head (``h = 2``: the torso's +-0.2 m/s bounce at 1.4 m/s, twice per cycle; van Dorp
+    and Groen 2003). The gait's angular frequency ``Omega`` is that of Boulic's relative
+    cycle length (:func:`gait_rate_rad_per_s`; 0.95 Hz at 1.4 m/s for a 1.75 m walker),
+    so the limbs accelerate through a frame (a leg's velocity changes by up to 0.3 m/s,
+    ~8 Doppler bins of ``PRESETS["range-320m"]``, in 50 ms) and the gait moves on from
+    frame to frame. Each segment's RCS and its specular point stay those of time 0 (the
+    limbs' tilt is not modelled).
     """
     base = np.asarray(base_m, float)
     velocity = _velocity(velocity_mps)
     primitives = geometry.person_surfaces(base, height_m=height_m, yaw_rad=yaw_rad)
-    walking = float(np.linalg.norm(velocity)) > 0
+    speed_mps = float(np.linalg.norm(velocity))
     phase = rng.uniform() if gait_phase is None else float(gait_phase)
-    swing = np.sin(2 * np.pi * phase)
     # segments of person_surfaces: leg, leg, torso, arm, arm, neck, head
     vertical_radius_m = [1.0, 1.0, 0.5, 1.0, 1.0, 0.3, None]
-    speed_factor = [1 + 0.8 * swing, 1 - 0.8 * swing, 1.0, 1 - 0.5 * swing, 1 + 0.5 * swing,
-                    1.0, 1.0]
-    parts = []
-    for cylinder, r_v, factor in zip(primitives, vertical_radius_m, speed_factor, strict=True):
+    # (c, h) of each segment's sway, velocity v (1 + c sin(h theta(t))) (see Notes)
+    sway = [(0.8, 1), (-0.8, 1), (_TORSO_SWAY, 2), (-0.5, 1), (0.5, 1), (_TORSO_SWAY, 2),
+            (_TORSO_SWAY, 2)]
+    gait_rate = (gait_rate_rad_per_s(speed_mps, hip_height_m=_HIP_HEIGHT * height_m)
+                 if speed_mps > 0 else 0.0)
+    segments = []
+    for cylinder, r_v in zip(primitives, vertical_radius_m, strict=True):
         axis_point = cylinder.base_center_m + _UP * cylinder.height_m / 2
         towards = -axis_point.copy()
         towards[2] = 0.0
@@ -423,10 +477,16 @@ def make_person(
             horizontal_tilt_rad=(-np.pi / 2, np.pi / 2), vertical_tilt_rad=(-tilt_v, tilt_v),
             wavelength_m=wavelength_m, reflectivity=SKIN_REFLECTIVITY,
         )
-        # limb speed relative to the torso's (the object's) velocity
-        parts.append(segment.with_velocity(velocity * ((factor - 1.0) if walking else 0.0)))
-    parts.append(_diffuse_on(primitives, spacing_m=0.1 if _horizontal_range_m(base) < 30 else 0.2,
-                             sigma0=_CLOTHING_SIGMA0, rng=rng))
+        segments.append(segment)
+    clothing = _diffuse_by_primitive(
+        primitives, spacing_m=0.1 if _horizontal_range_m(base) < 30 else 0.2,
+        sigma0=_CLOTHING_SIGMA0, rng=rng)
+    parts = segments + clothing
+    if gait_rate > 0:  # each segment and its clothing sway about the body's uniform motion
+        parts = [piece.with_sway(velocity * fraction / (harmonic * gait_rate),
+                                 rate_rad_per_s=harmonic * gait_rate,
+                                 phase_rad=harmonic * 2 * np.pi * phase - np.pi / 2)
+                 for piece, (fraction, harmonic) in zip(parts, sway + sway, strict=True)]
     return _assemble(instance_id, "person", primitives, parts, color_rgb=color_rgb,
                      velocity_mps=velocity, of_interest=of_interest)
 
@@ -578,8 +638,7 @@ def with_ground_bounce(
         shift_m = np.array([0.0, 0.0, -radar_z_m])
         seen = builder(instance_id, *(p + shift_m for p in points), wavelength_m=wavelength_m,
                        rng=view_rng, **{**options, **(view_options or {})}).scatterers
-        views.append(ScattererSet(seen.positions_m - shift_m, seen.sqrt_rcs_m,
-                                  seen.velocities_mps))
+        views.append(dataclasses.replace(seen, positions_m=seen.positions_m - shift_m))
     bounces = ground_bounce_scatterers(views[0], views[1], ground_z_m=ground_z_m,
                                        wavelength_m=wavelength_m)
     return dataclasses.replace(

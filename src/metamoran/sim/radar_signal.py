@@ -597,7 +597,7 @@ def simulate_frames(
     Parameters
     ----------
     scatterers : ScattererSet
-        Scattering centres (positions at the start of frame 0, velocities, sqrt-RCS).
+        Scattering centres (positions at the start of frame 0, motion, sqrt-RCS).
     config : RadarConfig
         Chirp, timing and TDM order.
     array : AntennaArray, optional
@@ -636,13 +636,17 @@ def simulate_frames(
     Static scatterers (zero velocity) give the same chirp in every loop and frame, so
     their contribution is computed once per virtual channel and broadcast over loops
     (the loops then differ only by noise): exactly the per-chirp model for v = 0.
-    Moving scatterers are evaluated per chirp at their position at that chirp's ADC
-    start, with tau(t) = tau + (dtau/dt) t inside the chirp: the Doppler term f0 dtau/dt
-    in the beat frequency and the range-migration chirp S (dtau/dt) t^2 (0.1 rad over a
-    40 us chirp at 30 m/s), both per channel and chirp; only the S (dtau/dt)^2 t^2 / 2
-    and S tau dtau/dt terms (< 1e-6 rad) are dropped (REFERENCE.md IF model). The
-    per-chirp sum is computed per rigid group of movers (``_moving_chirps``), equal to
-    the literal one to < 1e-6 of the tones (tests/test_sim_radar_moving.py).
+    Moving scatterers are evaluated per chirp at their position and velocity at that
+    chirp's ADC start (uniform motion plus any sway, :meth:`ScattererSet.positions_at`:
+    a walker's limbs accelerate through the capture), with tau(t) = tau + (dtau/dt) t
+    inside the chirp: the Doppler term f0 dtau/dt in the beat frequency and the
+    range-migration chirp S (dtau/dt) t^2 (0.1 rad over a 40 us chirp at 30 m/s), both
+    per channel and chirp; only the S (dtau/dt)^2 t^2 / 2 and S tau dtau/dt terms
+    (< 1e-6 rad) and a sway's acceleration within one chirp (a walker's leg, ~7 m/s^2,
+    moves 6 nm off the linear path in a 40 us chirp) are dropped (REFERENCE.md IF
+    model). The per-chirp sum is computed per rigid group of movers
+    (``_moving_chirps``), equal to the literal one to < 1e-6 of the tones
+    (tests/test_sim_radar_moving.py).
     Paper Sec. 3; REFERENCE.md §1.
     """
     if n_frames < 1:
@@ -655,7 +659,7 @@ def simulate_frames(
     gain = np.ones((n_tx, n_rx), complex) if mismatch is None else np.asarray(mismatch.gain)
     delay = np.zeros((n_tx, n_rx)) if mismatch is None else np.asarray(mismatch.delay_s)
     visible = np.abs(scatterers.sqrt_rcs_m) > 0
-    moving = visible & np.any(scatterers.velocities_mps != 0, axis=1)
+    moving = visible & scatterers.moves
     static = visible & ~moving
 
     kept = _kept_frames(keep_frames, n_frames)
@@ -746,20 +750,26 @@ def _unit_phasor(phase_rad: np.ndarray) -> np.ndarray:
 
 
 class _PathMotion:
-    """Exact distance and range rate from fixed antennas to linearly moving scatterers.
+    """Exact distance and range rate from fixed antennas to moving scatterers.
 
-    With p(t) = p + v t, |p(t) - a|^2 = q0 + 2 q1 t + q2 t^2 (q0 = |p - a|^2,
-    q1 = (p - a) . v, q2 = |v|^2), so the distance at any time is one square root and its
-    rate (q1 + q2 t) / |p(t) - a|: the same numbers as placing the scatterer and taking
-    the norm (to float64 rounding, < 1e-13 m at 320 m), without the (K, L, A, 3) arrays.
+    For uniform motion p(t) = p + v t, |p(t) - a|^2 = q0 + 2 q1 t + q2 t^2 (q0 =
+    |p - a|^2, q1 = (p - a) . v, q2 = |v|^2), so the distance at any time is one square
+    root and its rate (q1 + q2 t) / |p(t) - a|: the same numbers as placing the
+    scatterer and taking the norm (to float64 rounding, < 1e-13 m at 320 m), without the
+    (K, L, A, 3) arrays. Swaying scatterers (:class:`ScattererSet`) are placed at each
+    time (:meth:`ScattererSet.positions_at`) and their distance and rate
+    ((p(t) - a) . v(t) / |p(t) - a|) taken literally.
     """
 
-    def __init__(self, positions_m: np.ndarray, velocities_mps: np.ndarray,
-                 antennas_m: np.ndarray) -> None:
+    def __init__(self, scatterers: ScattererSet, antennas_m: np.ndarray) -> None:
+        positions_m, velocities_mps = scatterers.positions_m, scatterers.velocities_mps
         offset = positions_m[:, None, :] - antennas_m[None, :, :]
         self.q0 = np.einsum("kad,kad->ka", offset, offset)
         self.q1 = np.einsum("kad,kd->ka", offset, velocities_mps)
         self.q2 = np.einsum("kd,kd->k", velocities_mps, velocities_mps)[:, None]
+        self._swaying = np.flatnonzero(scatterers.sways)
+        self._swaying_set = scatterers.select(self._swaying)
+        self._antennas_m = antennas_m
 
     def at(self, times_s: np.ndarray, columns: slice | np.ndarray = slice(None)
            ) -> tuple[np.ndarray, np.ndarray]:
@@ -768,7 +778,15 @@ class _PathMotion:
         q0, q1 = self.q0[:, None, columns], self.q1[:, None, columns]
         q2 = self.q2[:, None, :]
         distance = np.sqrt(q0 + t * (2.0 * q1 + q2 * t))
-        return distance, (q1 + q2 * t) / distance
+        rate = (q1 + q2 * t) / distance
+        if len(self._swaying):
+            offset = (self._swaying_set.positions_at(times_s)[:, :, None, :]
+                      - self._antennas_m[columns][None, None])
+            distance[self._swaying] = np.linalg.norm(offset, axis=-1)
+            rate[self._swaying] = np.einsum(
+                "klad,kld->kla", offset, self._swaying_set.velocities_at(times_s)
+            ) / distance[self._swaying]
+        return distance, rate
 
 
 def _interpolation_matrix(times_s: np.ndarray, nodes_s: np.ndarray) -> np.ndarray:
@@ -782,12 +800,13 @@ def _interpolation_matrix(times_s: np.ndarray, nodes_s: np.ndarray) -> np.ndarra
     return np.linalg.solve(at_nodes.T, at_times.T).T
 
 
-def _path_gain(positions_m, velocities_mps, tx_m, rx_m, times_s, *, config, budget):
+def _path_gain(scatterers, tx_m, rx_m, times_s, *, config, budget):
     """Radar-equation amplitude sqrt(P_r / sigma) (K, T, L, R) evaluated literally."""
-    shape = (len(positions_m), len(tx_m), len(times_s), len(rx_m))
+    shape = (len(scatterers), len(tx_m), len(times_s), len(rx_m))
     out = np.empty(shape)
-    for i, t in enumerate(times_s):
-        paths = _path_geometry(positions_m + velocities_mps * t, tx_m, rx_m)
+    positions_m = scatterers.positions_at(times_s)
+    for i in range(len(times_s)):
+        paths = _path_geometry(positions_m[:, i], tx_m, rx_m)
         out[:, :, i, :] = _path_amplitude_sqrt_w(*paths, config=config, budget=budget)
     return out
 
@@ -814,30 +833,29 @@ class _SmoothPathGain:
             j = np.arange(_AMPLITUDE_NODES)
             self._nodes = 0.5 * (lo + hi) - 0.5 * (hi - lo) * np.cos(
                 np.pi * (j + 0.5) / _AMPLITUDE_NODES)
-            self._at_nodes = _path_gain(scatterers.positions_m, scatterers.velocities_mps,
-                                        tx_m, rx_m, self._nodes, config=config,
+            self._at_nodes = _path_gain(scatterers, tx_m, rx_m, self._nodes, config=config,
                                         budget=budget)
             self._literal = np.flatnonzero(np.any(self._at_nodes <= 0, axis=(1, 2, 3)))
 
     def for_tx(self, i: int) -> np.ndarray:
         """(K, L, R) amplitude of TX ``i`` (row of ``tx_m``) at its chirps."""
         if self._nodes is None:
-            return _path_gain(self._scatterers.positions_m, self._scatterers.velocities_mps,
-                              self._tx_m[i:i + 1], self._rx_m, self._times[i],
+            return _path_gain(self._scatterers, self._tx_m[i:i + 1], self._rx_m, self._times[i],
                               config=self._config, budget=self._budget)[:, 0]
         weights = _interpolation_matrix(self._times[i], self._nodes)
         out = np.einsum("lq,kqr->klr", weights, self._at_nodes[:, i])
         if len(self._literal):
             some = self._scatterers.select(self._literal)
             out[self._literal] = _path_gain(
-                some.positions_m, some.velocities_mps, self._tx_m[i:i + 1], self._rx_m,
-                self._times[i], config=self._config, budget=self._budget)[:, 0]
+                some, self._tx_m[i:i + 1], self._rx_m, self._times[i], config=self._config,
+                budget=self._budget)[:, 0]
         return out
 
 
-def _velocity_groups(velocities_mps: np.ndarray) -> list[np.ndarray]:
-    """Indices of the scatterers sharing each distinct velocity vector (rigid movers)."""
-    _, group_of = np.unique(velocities_mps, axis=0, return_inverse=True)
+def _motion_groups(scatterers: ScattererSet) -> list[np.ndarray]:
+    """Indices of the scatterers sharing each distinct motion (rigid movers: one velocity
+    and one sway, :attr:`ScattererSet.motions`)."""
+    _, group_of = np.unique(scatterers.motions, axis=0, return_inverse=True)
     group_of = np.asarray(group_of).ravel()
     return [np.flatnonzero(group_of == g) for g in range(int(group_of.max()) + 1)]
 
@@ -853,8 +871,8 @@ def _moving_chirps(
     Notes
     -----
     The per-chirp model of :func:`simulate_frames`: for TX i, loop l, RX r and scatterer k
-    at its position p_k + v_k t_il at the chirp's ADC start t_il, with the exact bistatic
-    delay tau and its rate tau',
+    at its position p_k(t_il) (uniform motion plus sway) at the chirp's ADC start t_il,
+    with the exact bistatic delay tau and its rate tau
 
         s[l, r, n] = sum_k A exp(j (omega n + beta n^2)),  A = a_k G(R_t, R_r, gains)
         H(omega) g_ir exp(j 2 pi (f0 tau - S tau^2 / 2)), omega = 2 pi (S tau + f0 tau')
@@ -863,10 +881,11 @@ def _moving_chirps(
     every quantity per (k, l, r). It is computed as follows, equal to that sum to
     < 1e-6 of each tone (tests/test_sim_radar_moving.py compares them):
 
-    - tau and tau' exactly from :class:`_PathMotion` (one square root per path);
+    - tau and tau' exactly from :class:`_PathMotion` (one square root per path of a
+      uniform mover, the placed position of a swaying one);
     - the radar-equation amplitude G from a Chebyshev interpolant in time
       (:class:`_SmoothPathGain`, < 1e-9), the IF response H exactly where it is not 1;
-    - scatterers sharing one velocity (a rigid body with its ground-bounce entries, a
+    - scatterers sharing one motion (a rigid body with its ground-bounce entries, a
       limb) form a group whose rows (l, r) share most of the beat frequency and drift:
       with s_g = the midrange of omega over the group and b_g the mean of beta per row,
       s = exp(j (s_g n + b_g n^2)) sum_k A exp(j ((omega - s_g) n + (beta - b_g) n^2)),
@@ -891,14 +910,13 @@ def _moving_chirps(
     chirp_times = (frame_start_s + config.adc_start_time_s
                    + (loops[None, :] * config.n_chirps_per_loop + slots[active, None])
                    * config.chirp_period_s)
-    positions, velocities = scatterers.positions_m, scatterers.velocities_mps
-    tx_paths = _PathMotion(positions, velocities, array.tx_positions_m)
-    rx_paths = _PathMotion(positions, velocities, array.rx_positions_m)
+    tx_paths = _PathMotion(scatterers, array.tx_positions_m)
+    rx_paths = _PathMotion(scatterers, array.rx_positions_m)
     path_gain = _SmoothPathGain(scatterers, array.tx_positions_m[active],
                                 array.rx_positions_m, chirp_times, config=config,
                                 budget=budget)
     weight = counts_per_sqrt_watt(config.rx_gain_db, budget) * scatterers.sqrt_rcs_m
-    groups = _velocity_groups(velocities)
+    groups = _motion_groups(scatterers)
     few = np.concatenate([g for g in groups if len(g) < _MIN_FACTORED_GROUP] + [[]]).astype(int)
     groups = [g for g in groups if len(g) >= _MIN_FACTORED_GROUP]
     slope, f0, fs = config.slope_hz_per_s, config.adc_start_freq_hz, config.sample_rate_hz

@@ -2,7 +2,8 @@
 
 A :class:`ScattererSet` is what the radar model sees of an object: point scattering
 centres in the radar frame, each with a complex square-root RCS (sqrt(m^2); its modulus
-squared is the RCS towards the radar, its phase the scattering phase) and a velocity.
+squared is the RCS towards the radar, its phase the scattering phase) and a motion (a
+velocity, and for a walker's limbs a periodic sway about it).
 The radar sits at the origin of the radar frame in every scene, so the aspect-dependent
 RCS is evaluated once, when an object is built, for the direction towards the origin
 (the 0.2 m baseline between TX and RX elements changes the aspect by < 0.1 deg at 1 m).
@@ -38,6 +39,7 @@ Paper Sec. 4.1 (objects as sets of reflectors on their surfaces) and Sec. 8.1-8.
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -69,16 +71,32 @@ class ScattererSet:
     Parameters
     ----------
     positions_m : ndarray, shape (N, 3)
-        Positions at the start of the frame, radar frame.
+        Positions at time 0 (the start of the capture's first frame), radar frame.
     sqrt_rcs_m : ndarray of complex, shape (N,)
         Complex square root of the RCS towards the radar, sqrt(m^2).
     velocities_mps : ndarray, shape (N, 3)
-        Constant velocity of each centre during the frame.
+        Mean velocity of each centre (constant over the capture unless it sways).
+    sway_m : ndarray, shape (N, 3), optional
+        Amplitude vector ``a`` of a periodic displacement about the uniform motion (a
+        walker's swinging limbs, :func:`metamoran.sim.objects.make_person`); zero: none.
+    sway_rate_rad_per_s : ndarray, shape (N,), optional
+        Its angular frequency ``Omega``.
+    sway_phase_rad : ndarray, shape (N,), optional
+        Its phase ``phi`` at time 0.
+
+    Notes
+    -----
+    The centre's position at time ``t`` is ``p + v t + a (sin(Omega t + phi) - sin phi)``
+    and its velocity ``v + a Omega cos(Omega t + phi)`` (:meth:`positions_at`,
+    :meth:`velocities_at`): exactly the uniform motion ``p + v t`` where ``a = 0``.
     """
 
     positions_m: np.ndarray
     sqrt_rcs_m: np.ndarray
     velocities_mps: np.ndarray = field(default=None)
+    sway_m: np.ndarray = field(default=None)
+    sway_rate_rad_per_s: np.ndarray = field(default=None)
+    sway_phase_rad: np.ndarray = field(default=None)
 
     def __post_init__(self) -> None:
         positions = np.asarray(self.positions_m, dtype=float).reshape(-1, 3)
@@ -87,13 +105,17 @@ class ScattererSet:
             raise ValueError(
                 f"sqrt_rcs_m has {len(amplitude)} entries for {len(positions)} positions"
             )
-        velocity = (
-            np.zeros_like(positions) if self.velocities_mps is None
-            else np.broadcast_to(np.asarray(self.velocities_mps, float), positions.shape).copy()
-        )
+        n = len(positions)
         object.__setattr__(self, "positions_m", positions)
         object.__setattr__(self, "sqrt_rcs_m", amplitude)
-        object.__setattr__(self, "velocities_mps", velocity)
+        for name, shape in (("velocities_mps", (n, 3)), ("sway_m", (n, 3)),
+                            ("sway_rate_rad_per_s", (n,)), ("sway_phase_rad", (n,))):
+            value = getattr(self, name)
+            value = (np.zeros(shape) if value is None
+                     else np.broadcast_to(np.asarray(value, float), shape).copy())
+            object.__setattr__(self, name, value)
+        if np.any(self.sway_rate_rad_per_s[np.any(self.sway_m != 0, axis=1)] <= 0):
+            raise ValueError("a swaying scatterer needs sway_rate_rad_per_s > 0")
 
     def __len__(self) -> int:
         return len(self.sqrt_rcs_m)
@@ -109,23 +131,78 @@ class ScattererSet:
         total = float(self.rcs_m2.sum())
         return 10.0 * np.log10(total) if total > 0 else -np.inf
 
+    @property
+    def sways(self) -> np.ndarray:
+        """(N,) bool: centres with a periodic displacement."""
+        return np.any(self.sway_m != 0, axis=1)
+
+    @property
+    def moves(self) -> np.ndarray:
+        """(N,) bool: centres that move at all (a velocity or a sway)."""
+        return np.any(self.velocities_mps != 0, axis=1) | self.sways
+
+    @property
+    def motions(self) -> np.ndarray:
+        """(N, 8) each centre's motion parameters (velocity, sway amplitude, rate, phase):
+        equal rows move together (a rigid group)."""
+        return np.column_stack([self.velocities_mps, self.sway_m, self.sway_rate_rad_per_s,
+                                self.sway_phase_rad])
+
+    def positions_at(self, times_s: np.ndarray) -> np.ndarray:
+        """(N, T, 3) positions at ``times_s`` (T,) seconds after time 0."""
+        t = np.asarray(times_s, float).reshape(1, -1, 1)
+        out = self.positions_m[:, None, :] + self.velocities_mps[:, None, :] * t
+        if self.sways.any():
+            angle = self.sway_rate_rad_per_s[:, None, None] * t + self.sway_phase_rad[:, None, None]
+            out += self.sway_m[:, None, :] * (np.sin(angle)
+                                              - np.sin(self.sway_phase_rad)[:, None, None])
+        return out
+
+    def velocities_at(self, times_s: np.ndarray) -> np.ndarray:
+        """(N, T, 3) velocities at ``times_s`` (T,) seconds after time 0."""
+        t = np.asarray(times_s, float).reshape(1, -1, 1)
+        out = np.broadcast_to(self.velocities_mps[:, None, :],
+                              (len(self), t.shape[1], 3)).copy()
+        if self.sways.any():
+            rate = self.sway_rate_rad_per_s[:, None, None]
+            out += self.sway_m[:, None, :] * rate * np.cos(rate * t
+                                                           + self.sway_phase_rad[:, None, None])
+        return out
+
     def with_velocity(self, velocity_mps: np.ndarray) -> ScattererSet:
         """The same centres, all moving with ``velocity_mps`` (3,) added."""
-        return ScattererSet(
-            self.positions_m, self.sqrt_rcs_m, self.velocities_mps + np.asarray(velocity_mps)
-        )
+        return dataclasses.replace(self,
+                                   velocities_mps=self.velocities_mps + np.asarray(velocity_mps))
+
+    def with_sway(self, sway_m: np.ndarray, *, rate_rad_per_s: float,
+                  phase_rad: float) -> ScattererSet:
+        """The same centres, all swaying with amplitude ``sway_m`` (3,), angular frequency
+        ``rate_rad_per_s`` and phase ``phase_rad`` (see the class Notes); they must not
+        sway already."""
+        if self.sways.any():
+            raise ValueError("with_sway: these scatterers already sway")
+        if not np.any(np.asarray(sway_m) != 0):
+            return self
+        return dataclasses.replace(self, sway_m=sway_m, sway_rate_rad_per_s=rate_rad_per_s,
+                             sway_phase_rad=phase_rad)
 
     def select(self, keep: np.ndarray) -> ScattererSet:
         """The subset where the boolean or index array ``keep`` selects."""
         return ScattererSet(
-            self.positions_m[keep], self.sqrt_rcs_m[keep], self.velocities_mps[keep]
+            self.positions_m[keep], self.sqrt_rcs_m[keep], self.velocities_mps[keep],
+            self.sway_m[keep], self.sway_rate_rad_per_s[keep], self.sway_phase_rad[keep],
         )
 
     def scaled(self, amplitude_factor: np.ndarray | float) -> ScattererSet:
         """Amplitudes multiplied by ``amplitude_factor`` (e.g. an occlusion loss)."""
-        return ScattererSet(
-            self.positions_m, self.sqrt_rcs_m * amplitude_factor, self.velocities_mps
-        )
+        return dataclasses.replace(self, sqrt_rcs_m=self.sqrt_rcs_m * amplitude_factor)
+
+    def mirrored_motion(self) -> ScattererSet:
+        """The same centres with the vertical components of their motion (velocity and
+        sway) negated: the motion of their images in a horizontal ground plane."""
+        flip = np.array([1.0, 1.0, -1.0])
+        return dataclasses.replace(self, velocities_mps=self.velocities_mps * flip,
+                             sway_m=self.sway_m * flip)
 
 
 def concat_scatterers(sets: list[ScattererSet] | tuple[ScattererSet, ...]) -> ScattererSet:
@@ -137,6 +214,9 @@ def concat_scatterers(sets: list[ScattererSet] | tuple[ScattererSet, ...]) -> Sc
         np.concatenate([s.positions_m for s in sets]),
         np.concatenate([s.sqrt_rcs_m for s in sets]),
         np.concatenate([s.velocities_mps for s in sets]),
+        np.concatenate([s.sway_m for s in sets]),
+        np.concatenate([s.sway_rate_rad_per_s for s in sets]),
+        np.concatenate([s.sway_phase_rad for s in sets]),
     )
 
 
@@ -628,9 +708,10 @@ def ground_bounce_scatterers(
             permittivity=permittivity, roughness_rms_m=roughness_rms_m,
             polarization=polarization,
         )
-        velocity = image_view.velocities_mps.copy()
-        velocity[:, 2] *= -1.0
-        parts.append(ScattererSet(image, image_view.sqrt_rcs_m * gamma**2, velocity))
+        parts.append(dataclasses.replace(
+            image_view.mirrored_motion(), positions_m=image,
+            sqrt_rcs_m=image_view.sqrt_rcs_m * gamma**2,
+        ))
     if len(mixed_view):
         direct = mixed_view.positions_m
         image = _mirror_in_ground(direct, ground_z_m)
@@ -648,7 +729,8 @@ def ground_bounce_scatterers(
             permittivity=permittivity, roughness_rms_m=roughness_rms_m,
             polarization=polarization,
         )
-        parts.append(ScattererSet(towards_image * range_mean[:, None],
-                                  2.0 * gamma * correction * mixed_view.sqrt_rcs_m,
-                                  mixed_view.velocities_mps))
+        parts.append(dataclasses.replace(
+            mixed_view, positions_m=towards_image * range_mean[:, None],
+            sqrt_rcs_m=2.0 * gamma * correction * mixed_view.sqrt_rcs_m,
+        ))
     return concat_scatterers(parts)
