@@ -133,15 +133,16 @@ def test_more_simulated_frames_leave_frames_0_and_1_bit_identical():
 
 
 @pytest.mark.slow
-def test_evaluation_scene_walker_at_233_m_is_found_only_with_two_frames():
-    """Development seed 2, scene 61 of ``long-range-moving``: a walker at 232.8 m, in the
-    1 m radar's two-ray lobe beyond its 181-216 m fade (notes/long-range.md, session 11).
-    One frame misses it; two frames find it within a range bin and inside its span."""
+def test_evaluation_scene_walker_at_241_m_is_found_only_with_four_frames():
+    """Development seed 1, scene 64 of ``long-range-moving``: a walker at 241.5 m, in the
+    1 m radar's two-ray lobe beyond its 181-216 m fade, its gait swinging through the
+    frames (notes/long-range.md, session 12). One frame misses it; four frames (0.4 s)
+    find it within a range bin and inside its span."""
     from metamoran.eval.scene import evaluate_scene
 
-    spec = {"scenario": "long-range-moving", "seed": 2, "index": 61}
+    spec = {"scenario": "long-range-moving", "seed": 1, "index": 64}
     (one,) = evaluate_scene(spec)["objects"]
-    (two,) = evaluate_scene({**spec, "moving_frames": 2})["objects"]
-    assert one["label"] == "person" and abs(one["truth_depth_m"] - 232.8) < 0.1
+    (four,) = evaluate_scene({**spec, "moving_frames": 4})["objects"]
+    assert one["label"] == "person" and abs(one["truth_depth_m"] - 241.5) < 0.1
     assert not one["detected"]
-    assert two["detected"] and abs(two["range_error_m"]) < 0.7
+    assert four["detected"] and abs(four["range_error_m"]) < 0.7

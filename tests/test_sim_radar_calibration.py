@@ -207,11 +207,12 @@ def _farthest_detected_m(label, n_frames=1):
 
 _PERSON_TOO_WEAK = pytest.mark.xfail(
     strict=True, reason="walking person: detected at none of 172, 229, 286 m (seeds 1-2; "
-    "paper 229 m). On a 10 m grid the same detector finds it to 170 m in both seeds, then "
-    "not at 180-230 m, and at 240 m in seed 1 only (SNR 13.7 dB): two-ray fades of "
-    "the 1 m radar (legs at 0.43 m: null at 223 m; arms/torso at 1.1-1.2 m: nulls "
-    "at 192/209 m) on a walker whose strongest free-space Doppler line is a -10 dBsm leg "
-    "(in free space it is detected only to 100-110 m); see notes/long-range.md Session 3")
+    "paper 229 m). On a 10 m grid (seeds 1-6) the same detector finds it to 170 m in 5 of "
+    "6 seeds and at none of 180-250 m (with the gait frozen, as before session 12: 230 and "
+    "240 m in 2 of 6): two-ray fades of the 1 m radar (legs at 0.43 m: null at 223 m; "
+    "arms/torso at 1.1-1.2 m: nulls at 192/209 m) on a walker whose strongest free-space "
+    "Doppler line is a -10 dBsm leg smeared by its swing; see notes/long-range.md "
+    "Sessions 3 and 12")
 
 
 @pytest.mark.parametrize("label, paper_range_m", [
@@ -226,9 +227,10 @@ def test_moving_target_detected_near_paper_range(label, paper_range_m):
 
 def test_moving_person_detected_near_paper_range_over_four_frames():
     """The same criterion with the frame-integrating detector over 4 frames (0.4 s,
-    ``metamoran run --moving-frames 4``): 172 m in both seeds, 229 m in seed 2 only
-    (SNR 13.5 dB against the 13.4 dB that 4 frames need: a thin margin, in the 1 m
-    radar's 225-245 m two-ray lobe), 286 m in neither; ~50 s CPU."""
+    ``metamoran run --moving-frames 4``), the walker's gait swinging through them: 172 m
+    in both seeds, 229 m in seed 1 only (SNR 13.3 dB: a thin margin, in the 1 m radar's
+    225-245 m two-ray lobe; with the gait frozen, before session 12, it was seed 2 at
+    13.5 dB), 286 m in neither; ~50 s CPU."""
     farthest_m = _farthest_detected_m("person", n_frames=4)
     assert 0.75 * 229.0 <= farthest_m <= 1.25 * 229.0
 
