@@ -762,14 +762,17 @@ class _PathMotion:
     """
 
     def __init__(self, scatterers: ScattererSet, antennas_m: np.ndarray) -> None:
-        positions_m, velocities_mps = scatterers.positions_m, scatterers.velocities_mps
+        swaying = scatterers.sways
+        self._uniform = np.flatnonzero(~swaying)
+        self._swaying = np.flatnonzero(swaying)
+        self._swaying_set = scatterers.select(self._swaying)
+        self._antennas_m = antennas_m
+        positions_m = scatterers.positions_m[self._uniform]
+        velocities_mps = scatterers.velocities_mps[self._uniform]
         offset = positions_m[:, None, :] - antennas_m[None, :, :]
         self.q0 = np.einsum("kad,kad->ka", offset, offset)
         self.q1 = np.einsum("kad,kd->ka", offset, velocities_mps)
         self.q2 = np.einsum("kd,kd->k", velocities_mps, velocities_mps)[:, None]
-        self._swaying = np.flatnonzero(scatterers.sways)
-        self._swaying_set = scatterers.select(self._swaying)
-        self._antennas_m = antennas_m
 
     def at(self, times_s: np.ndarray, columns: slice | np.ndarray = slice(None)
            ) -> tuple[np.ndarray, np.ndarray]:
@@ -777,15 +780,19 @@ class _PathMotion:
         t = np.asarray(times_s, float)[None, :, None]
         q0, q1 = self.q0[:, None, columns], self.q1[:, None, columns]
         q2 = self.q2[:, None, :]
-        distance = np.sqrt(q0 + t * (2.0 * q1 + q2 * t))
-        rate = (q1 + q2 * t) / distance
-        if len(self._swaying):
-            offset = (self._swaying_set.positions_at(times_s)[:, :, None, :]
-                      - self._antennas_m[columns][None, None])
-            distance[self._swaying] = np.linalg.norm(offset, axis=-1)
-            rate[self._swaying] = np.einsum(
-                "klad,kld->kla", offset, self._swaying_set.velocities_at(times_s)
-            ) / distance[self._swaying]
+        uniform_distance = np.sqrt(q0 + t * (2.0 * q1 + q2 * t))
+        if not len(self._swaying):
+            return uniform_distance, (q1 + q2 * t) / uniform_distance
+        shape = (len(self._uniform) + len(self._swaying),) + uniform_distance.shape[1:]
+        distance, rate = np.empty(shape), np.empty(shape)
+        distance[self._uniform] = uniform_distance
+        rate[self._uniform] = (q1 + q2 * t) / uniform_distance
+        offset = (self._swaying_set.positions_at(times_s)[:, :, None, :]
+                  - self._antennas_m[columns][None, None])
+        distance[self._swaying] = np.linalg.norm(offset, axis=-1)
+        rate[self._swaying] = np.einsum(
+            "klad,kld->kla", offset, self._swaying_set.velocities_at(times_s)
+        ) / distance[self._swaying]
         return distance, rate
 
 
@@ -872,7 +879,7 @@ def _moving_chirps(
     -----
     The per-chirp model of :func:`simulate_frames`: for TX i, loop l, RX r and scatterer k
     at its position p_k(t_il) (uniform motion plus sway) at the chirp's ADC start t_il,
-    with the exact bistatic delay tau and its rate tau
+    with the exact bistatic delay tau and its rate tau',
 
         s[l, r, n] = sum_k A exp(j (omega n + beta n^2)),  A = a_k G(R_t, R_r, gains)
         H(omega) g_ir exp(j 2 pi (f0 tau - S tau^2 / 2)), omega = 2 pi (S tau + f0 tau')
