@@ -47,6 +47,7 @@ the public names, the private step helpers stay in their modules.
 ``angles``      Doppler-alias resolution from the duplicated virtual positions,
                 azimuth over the virtual ULA and the elevation search
 ``record``      :class:`MovingDetection`
+``groups``      :func:`mover_groups`: which detections are one mover (a walker's limbs)
 ``output``      :func:`pan_tilt_rad` (zoom-camera cue), :func:`moving_to_json` (the
                 ``moving`` list of ``result.json``, :data:`CAMERA_USEFUL_RANGE_M`) and
                 the pipeline hook :func:`moving_objects` (association with the camera
@@ -67,6 +68,7 @@ compensation before angle estimation.
 """
 
 from .detect import GAIT_HALF_WIDTH_MPS, detect_moving, detection_map
+from .groups import mover_groups
 from .output import CAMERA_USEFUL_RANGE_M, moving_objects, moving_to_json, pan_tilt_rad
 from .record import MovingDetection
 from .sweep import RangeSweep, SweepCapture, sweep_detection_range
@@ -75,6 +77,7 @@ __all__ = [
     "MovingDetection",
     "detect_moving",
     "detection_map",
+    "mover_groups",
     "CAMERA_USEFUL_RANGE_M",
     "GAIT_HALF_WIDTH_MPS",
     "pan_tilt_rad",

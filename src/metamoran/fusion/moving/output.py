@@ -13,6 +13,7 @@ import numpy as np
 
 from ...types import Capture
 from .detect import detect_moving
+from .groups import mover_groups
 from .record import MovingDetection
 
 __all__ = ["CAMERA_USEFUL_RANGE_M", "pan_tilt_rad", "moving_to_json", "moving_objects"]
@@ -63,6 +64,7 @@ def moving_to_json(
     *,
     camera_useful_range_m: float = CAMERA_USEFUL_RANGE_M,
     camera_position_m: np.ndarray | None = None,
+    movers: list[int] | None = None,
 ) -> list[dict]:
     """The ``moving`` list of ``result.json`` (CAPTURE_FORMAT.md, extended compatibly).
 
@@ -70,10 +72,14 @@ def moving_to_json(
     ``snr_db`` and the optional ``elevation_deg``; detections beyond
     ``camera_useful_range_m`` also carry ``pan_deg`` and ``tilt_deg`` (see
     :func:`pan_tilt_rad`) to point a zoom camera, and those only several frames together
-    showed carry ``frames_integrated`` (their number).
+    showed carry ``frames_integrated`` (their number). With ``movers`` (one group index
+    per detection, :func:`~metamoran.fusion.moving.groups.mover_groups`) each entry
+    carries it as ``mover``.
     """
+    if movers is not None and len(movers) != len(detections):
+        raise ValueError(f"movers has {len(movers)} entries for {len(detections)} detections")
     entries = []
-    for det in detections:
+    for k, det in enumerate(detections):
         entry = {
             "range_m": round(det.range_m, 3),
             "azimuth_deg": round(math.degrees(det.azimuth_rad), 3),
@@ -87,6 +93,8 @@ def moving_to_json(
             entry["tilt_deg"] = round(math.degrees(tilt_rad), 3)
         if det.frames_integrated > 1:
             entry["frames_integrated"] = int(det.frames_integrated)
+        if movers is not None:
+            entry["mover"] = int(movers[k])
         entries.append(entry)
     return entries
 
@@ -122,7 +130,9 @@ def moving_objects(
     Returns
     -------
     list of dict
-        :func:`moving_to_json` of :func:`detect_moving`.
+        :func:`moving_to_json` of :func:`detect_moving`, each entry with its ``mover``
+        (:func:`~metamoran.fusion.moving.groups.mover_groups`: the detections of one
+        walker's limbs share it).
     """
     cube = capture.radar_cube() if cube is None else cube
     detections = detect_moving(cube, capture.config, capture.array, **detect_options)
@@ -137,4 +147,5 @@ def moving_objects(
         detections,
         camera_useful_range_m=camera_useful_range_m,
         camera_position_m=camera_position_m,
+        movers=mover_groups(detections, capture.config, capture.array),
     )
