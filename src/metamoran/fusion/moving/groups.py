@@ -1,14 +1,13 @@
 """Which moving detections are one mover: :func:`mover_groups`.
 
 A walker near the radar is several detections, one per Doppler line of its limbs, torso
-and clothing, at the same range and azimuth (within a resolution cell) and within its
-gait's velocity spread; a car can be several too (wheels, body). ``result.json`` lists
-detections (CAPTURE_FORMAT); each entry's ``mover`` says which group it belongs to.
+and clothing, at one range and azimuth (within a resolution cell) but spread in
+velocity; a car can be several too (wheels, body corners), at one velocity but spread
+over its length in range. ``result.json`` lists detections (CAPTURE_FORMAT); each
+entry's ``mover`` says which group it belongs to.
 """
 
 from __future__ import annotations
-
-import math
 
 import numpy as np
 
@@ -17,7 +16,12 @@ from ...radar.config import RadarConfig
 from .detect import GAIT_HALF_WIDTH_MPS
 from .record import MovingDetection
 
-__all__ = ["mover_groups"]
+__all__ = ["RIGID_MOVER_LENGTH_M", "mover_groups"]
+
+
+RIGID_MOVER_LENGTH_M = 5.0
+"""Longest rigid mover whose detections :func:`mover_groups` joins at one velocity,
+metres: a car, about 4.5 m long (issue 3's scene model; the simulator's ``make_car``)."""
 
 
 def mover_groups(
@@ -28,26 +32,37 @@ def mover_groups(
     range_bins: float = 2.0,
     beam_widths: float = 2.0,
     velocity_spread_mps: float = 2.0 * GAIT_HALF_WIDTH_MPS,
+    rigid_length_m: float = RIGID_MOVER_LENGTH_M,
+    rigid_velocity_bins: float = 2.0,
 ) -> list[int]:
-    """Group index of each detection: the connected groups of detections that lie
-    within ``range_bins`` range bins, ``beam_widths`` azimuth beam widths and
-    ``velocity_spread_mps`` of another of the group.
+    """Group index of each detection: the connected groups of detections linked to
+    another of the group.
+
+    Two detections within ``beam_widths`` azimuth beam widths are linked when they are
+    either within ``range_bins`` range bins and ``velocity_spread_mps`` (a walker's
+    Doppler lines) or within ``rigid_length_m`` and ``rigid_velocity_bins`` velocity
+    bins (the scattering centres of one rigid body, e.g. a car's front and rear).
 
     Parameters
     ----------
     detections : list of MovingDetection
         :func:`~metamoran.fusion.moving.detect_moving`'s output.
     config : RadarConfig
-        Range bin (``range_resolution_m``) and wavelength of the capture.
+        Range bin (``range_resolution_m``), velocity bin (``velocity_resolution_mps``)
+        and wavelength of the capture.
     array : AntennaArray
-        Its azimuth aperture sets the beam width, ``lambda / D`` in sine of azimuth.
+        Its azimuth aperture ``D`` sets the beam width, ``lambda / D`` in sine of
+        azimuth.
     range_bins, beam_widths : float
-        The range and azimuth tolerances: 2 and 2, the tolerance inside which the
-        Doppler-integrating detector counts a detection as a coherent one's
-        (:func:`metamoran.fusion.moving.integrated._unexplained`).
+        2 and 2: the tolerance inside which the Doppler-integrating detector counts a
+        detection as a coherent one's (:func:`metamoran.fusion.moving.integrated._unexplained`).
     velocity_spread_mps : float
-        Largest velocity step within a group: a walker's Doppler spread,
+        Largest velocity step between linked detections of a walker,
         ``2 GAIT_HALF_WIDTH_MPS`` (3 m/s).
+    rigid_length_m : float
+        :data:`RIGID_MOVER_LENGTH_M`.
+    rigid_velocity_bins : float
+        Velocity tolerance of a rigid body's centres, in velocity bins.
 
     Returns
     -------
@@ -57,21 +72,26 @@ def mover_groups(
 
     Notes
     -----
-    Single linkage: :class:`sklearn.cluster.DBSCAN` with ``min_samples=1`` and
-    ``eps=1`` under the Chebyshev metric on (range / range tolerance, sin(azimuth) /
-    azimuth tolerance, velocity / ``velocity_spread_mps``), i.e. the connected
-    components of the graph linking two detections inside all three tolerances.
+    Single linkage: the connected components
+    (:func:`scipy.sparse.csgraph.connected_components`) of the graph of links.
     Velocities are the alias-resolved ones; a wrongly resolved alias splits a group.
     """
     if not detections:
         return []
-    from sklearn.cluster import DBSCAN
+    from scipy.sparse.csgraph import connected_components
 
     aperture_m = array.azimuth_ula()[0].size * array.element_spacing_m
-    scale = np.array([range_bins * config.range_resolution_m,
-                      beam_widths * config.wavelength_m / aperture_m, velocity_spread_mps])
-    features = np.array([[d.range_m, math.sin(d.azimuth_rad), d.velocity_mps]
-                         for d in detections]) / scale
-    labels = DBSCAN(eps=1.0, min_samples=1, metric="chebyshev").fit(features).labels_
+    range_m = np.array([d.range_m for d in detections])
+    sin_azimuth = np.sin([d.azimuth_rad for d in detections])
+    velocity_mps = np.array([d.velocity_mps for d in detections])
+    range_gap = np.abs(range_m[:, None] - range_m[None, :])
+    velocity_gap = np.abs(velocity_mps[:, None] - velocity_mps[None, :])
+    beside = (np.abs(sin_azimuth[:, None] - sin_azimuth[None, :])
+              <= beam_widths * config.wavelength_m / aperture_m)
+    walker = ((range_gap <= range_bins * config.range_resolution_m)
+              & (velocity_gap <= velocity_spread_mps))
+    rigid = ((range_gap <= rigid_length_m)
+             & (velocity_gap <= rigid_velocity_bins * config.velocity_resolution_mps))
+    _, labels = connected_components(beside & (walker | rigid), directed=False)
     order = {label: k for k, label in enumerate(dict.fromkeys(labels.tolist()))}
     return [order[label] for label in labels.tolist()]
