@@ -150,6 +150,12 @@ def _beam_azimuth_rad(
     return float(np.arcsin(sin_az))
 
 
+def _beam_width_sin(config: RadarConfig, array: AntennaArray) -> float:
+    """Azimuth beam width of the virtual ULA in sine of azimuth, ``lambda / D`` (``D``
+    its aperture: positions times element spacing)."""
+    return config.wavelength_m / (array.azimuth_ula()[0].size * array.element_spacing_m)
+
+
 def _search_elevation(
     channels: np.ndarray, azimuth_rad: float, config: RadarConfig, array: AntennaArray
 ) -> tuple[float, float]:

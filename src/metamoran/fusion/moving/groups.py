@@ -13,6 +13,7 @@ import numpy as np
 
 from ...radar.array import AntennaArray
 from ...radar.config import RadarConfig
+from .angles import _beam_width_sin
 from .detect import GAIT_HALF_WIDTH_MPS
 from .record import MovingDetection
 
@@ -80,14 +81,13 @@ def mover_groups(
         return []
     from scipy.sparse.csgraph import connected_components
 
-    aperture_m = array.azimuth_ula()[0].size * array.element_spacing_m
     range_m = np.array([d.range_m for d in detections])
     sin_azimuth = np.sin([d.azimuth_rad for d in detections])
     velocity_mps = np.array([d.velocity_mps for d in detections])
     range_gap = np.abs(range_m[:, None] - range_m[None, :])
     velocity_gap = np.abs(velocity_mps[:, None] - velocity_mps[None, :])
     beside = (np.abs(sin_azimuth[:, None] - sin_azimuth[None, :])
-              <= beam_widths * config.wavelength_m / aperture_m)
+              <= beam_widths * _beam_width_sin(config, array))
     walker = ((range_gap <= range_bins * config.range_resolution_m)
               & (velocity_gap <= velocity_spread_mps))
     rigid = ((range_gap <= rigid_length_m)

@@ -18,7 +18,7 @@ from ...radar.array import AntennaArray
 from ...radar.cfar import parabolic_offset
 from ...radar.config import RadarConfig
 from ...radar.processing import range_bin_to_m
-from .angles import _beam_azimuth_rad, _log_power, _resolve_alias
+from .angles import _beam_azimuth_rad, _beam_width_sin, _log_power, _resolve_alias
 from .coherent import _sidelobe_envelope
 from .record import MovingDetection
 from .spectrum import _doppler_row
@@ -186,8 +186,7 @@ def _unexplained(
     and the sidelobe bounds of the frames add up.
     """
     range_bin_m = float(range_bin_to_m(1.0, config, n_range) - range_bin_to_m(0.0, config, n_range))
-    aperture_m = array.azimuth_ula()[0].size * array.element_spacing_m
-    sin_tol = 2.0 * config.wavelength_m / aperture_m
+    sin_tol = 2.0 * _beam_width_sin(config, array)
     kept = []
     for det in integrated:
         energy = 10.0 ** (det.snr_db / 10.0)
