@@ -12,19 +12,25 @@ of the same map after multiplying the slow-time samples by exp(-j 2 pi a t^2 / l
 centre at its time-0 velocity for the whole frame); ``rigid`` every centre at the body's
 velocity (one Doppler line).
 """
-import dataclasses, sys, json
+import dataclasses
+import json
+import sys
+
 import numpy as np
+
 from metamoran.fusion.moving.beams import _beam_powers
 from metamoran.radar.array import mmwcas_array
 from metamoran.radar.processing import doppler_fft, range_fft, remove_static_clutter
 from metamoran.sim.link_budget import noise_std_counts
 from metamoran.sim.radar_signal import simulate_scene
 from metamoran.sim.scenarios import make_scene, scene_config
+
 ARRAY = mmwcas_array()
 
 def rigid(target):
     s = target.scatterers
-    return dataclasses.replace(target, scatterers=dataclasses.replace(s, sway_m=np.zeros_like(s.sway_m)))
+    still = dataclasses.replace(s, sway_m=np.zeros_like(s.sway_m))
+    return dataclasses.replace(target, scatterers=still)
 
 
 def frozen(target):
@@ -54,9 +60,11 @@ for seed in map(int, sys.argv[1].split(",")):
         res = {}
         for name, obj in (("sway", target), ("frozen", frozen(target)), ("rigid", rigid(target))):
             only = type(scene)(objects=(obj,), ground_z_m=scene.ground_z_m, meta=scene.meta)
-            clean = simulate_scene(only, config=config, array=ARRAY, n_frames=1, noise=False, quantize=False)[0]
+            clean = simulate_scene(only, config=config, array=ARRAY, n_frames=1, noise=False,
+                                   quantize=False)[0]
             p = peak(clean, config, [float(x) for x in accels] if name == "sway" else [0.0])
             res[name] = p
         best_a = max(res["sway"], key=res["sway"].get)
-        print(json.dumps(dict(seed=seed, r=r, rigid=round(res["rigid"][0.0],2), frozen=round(res["frozen"][0.0],2), sway=round(res["sway"][0.0],2),
-              sway_acc=round(res["sway"][best_a],2), best_a=float(best_a))), flush=True)
+        row = {name: round(res[name][0.0], 2) for name in ("rigid", "frozen", "sway")}
+        print(json.dumps(dict(seed=seed, r=r, **row, sway_acc=round(res["sway"][best_a], 2),
+                              best_a=float(best_a))), flush=True)
