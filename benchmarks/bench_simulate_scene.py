@@ -18,7 +18,8 @@ import numpy as np
 from metamoran.radar.array import mmwcas_array
 from metamoran.radar.config import PRESETS
 from metamoran.sim.link_budget import DEFAULT_LINK_BUDGET
-from metamoran.sim.radar_signal import _channel_tones, simulate_scene
+from metamoran.sim.radar_signal import simulate_scene
+from metamoran.sim.radar_signal.paths import _channel_tones
 from metamoran.sim.scatterers import ScattererSet
 from metamoran.sim.scene import Scene, SceneObject
 

@@ -23,7 +23,8 @@ from metamoran.io.mmwcas import quantize_to_int16
 from metamoran.radar.array import mmwcas_array
 from metamoran.radar.config import PRESETS
 from metamoran.sim.bundle import PROCESSED_FRAME, simulate_capture, simulated_capture
-from metamoran.sim.radar_signal import _add_noise, quantize_int16, simulate_frames
+from metamoran.sim.radar_signal import quantize_int16, simulate_frames
+from metamoran.sim.radar_signal.receiver import _add_noise
 from metamoran.sim.scatterers import ScattererSet
 from metamoran.types import Capture, Instance, Segmentation
 

@@ -19,11 +19,11 @@ from metamoran.sim.link_budget import (
 from metamoran.sim.objects import make_person, with_ground_bounce
 from metamoran.sim.radar_signal import (
     ChannelMismatch,
-    _sum_tones,
     radar_occlusion_factor,
     random_channel_mismatch,
     simulate_frames,
 )
+from metamoran.sim.radar_signal.tones import _sum_tones
 from metamoran.sim.scatterers import (
     ScattererSet,
     concat_scatterers,

@@ -22,15 +22,9 @@ from metamoran.sim.link_budget import (
     element_gain_linear,
     radar_equation_amplitude_sqrt_w,
 )
-from metamoran.sim.radar_signal import (
-    _MIN_FACTORED_GROUP,
-    _MOVING_CHUNK,
-    _slot_of_tx,
-    _SmoothPathGain,
-    if_filter_gain,
-    random_channel_mismatch,
-    simulate_frames,
-)
+from metamoran.sim.radar_signal import if_filter_gain, random_channel_mismatch, simulate_frames
+from metamoran.sim.radar_signal.frames import _slot_of_tx
+from metamoran.sim.radar_signal.moving import _MIN_FACTORED_GROUP, _MOVING_CHUNK, _SmoothPathGain
 from metamoran.sim.scatterers import ScattererSet, concat_scatterers
 
 ARRAY = mmwcas_array()

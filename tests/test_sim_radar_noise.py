@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from metamoran.sim.radar_signal import _add_noise
+from metamoran.sim.radar_signal.receiver import _add_noise
 
 
 def test_noise_power_is_std_squared_on_both_rails():

@@ -11,8 +11,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from metamoran.sim import radar_signal
-from metamoran.sim.radar_signal import (
+from metamoran.sim.radar_signal import tones
+from metamoran.sim.radar_signal.tones import (
     _TAYLOR_TOLERANCE,
     _chebyshev_lagrange,
     _interpolation_rank,
@@ -44,15 +44,15 @@ def _tones(rng, n_tones, n_channels):
 
 
 def _spy(monkeypatch, name):
-    """Count the calls of the radar_signal helper ``name`` (and remember its inputs)."""
+    """Count the calls of the tone-sum helper ``name`` (and remember its inputs)."""
     calls = []
-    original = getattr(radar_signal, name)
+    original = getattr(tones, name)
 
     def counted(*args, **kwargs):
         calls.append(args)
         return original(*args, **kwargs)
 
-    monkeypatch.setattr(radar_signal, name, counted)
+    monkeypatch.setattr(tones, name, counted)
     return calls
 
 

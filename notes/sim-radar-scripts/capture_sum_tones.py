@@ -1,5 +1,5 @@
 import numpy as np, sys, pickle, time
-import metamoran.sim.radar_signal as rs
+import metamoran.sim.radar_signal.tones as rs
 orig = rs._sum_tones
 calls = []
 def wrap(amplitude, omega, n_samples, chirp_rate=None, **kw):
@@ -7,7 +7,9 @@ def wrap(amplitude, omega, n_samples, chirp_rate=None, **kw):
     dt=time.process_time()-t
     calls.append(dict(amplitude=amplitude, omega=omega, n_samples=n_samples, chirp_rate=chirp_rate, kw=kw, t=dt))
     return out
-rs._sum_tones = wrap
+import metamoran.sim.radar_signal.frames as rs_frames
+import metamoran.sim.radar_signal.moving as rs_moving
+rs_frames._sum_tones = rs_moving._sum_tones = wrap  # its callers
 from metamoran.eval.suite import paper_suite
 from metamoran.eval.scene import simulated_scene_capture
 specs=[s for s in paper_suite(seed=1) if s["stratum"]==sys.argv[1]]

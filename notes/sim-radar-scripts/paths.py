@@ -1,5 +1,5 @@
 import pickle, sys, numpy as np
-import metamoran.sim.radar_signal as rs
+import metamoran.sim.radar_signal.tones as rs
 ranks=[]; o=rs._chebyshev_lagrange
 def spy(p, nodes): ranks.append(len(nodes)); return o(p, nodes)
 rs._chebyshev_lagrange = spy
