@@ -74,21 +74,26 @@ def test_known_reflector_behind_is_not_ranged_on_the_target():
     its own contour (all of it in the span) over its own monocular window, it answers at
     the person's depth and the cancellation then removes the person (-24 dB before the
     fix). Ranged only behind the person's monocular depth, the person's return stays."""
-    from metamoran.fusion import pipeline as pl
     from metamoran.fusion.heatmap import range_azimuth_heatmap
+    from metamoran.fusion.pipeline.reflectors import (
+        _cancel_known_reflectors,
+        _known_reflectors_in_span,
+    )
+    from metamoran.fusion.pipeline.run import _calibrated, _instance_spans, _targets
+    from metamoran.fusion.template import elevation_zero_channels, static_channel_data
 
     person = person_box(1, 10.0, -5.0)
     x_m = 25.0 * np.sin(np.radians(-5.0))
     facade = Box(60, "building", (x_m - 0.4, 25.0, -1.0), (x_m + 0.4, 26.0, 6.0), 0.0, False,
                  60)
     capture = make_scene(SceneSpec("behind", (person, facade), seed=7), config=CONFIG)
-    (target,) = [t for t in pl._targets(capture, OPTIONS) if t.instance.id == 1]
-    spans = pl._instance_spans(capture)
-    known = [(i, spans[i.id]) for i in pl._known_reflectors_in_span(capture, target, spans)]
+    (target,) = [t for t in _targets(capture, OPTIONS) if t.instance.id == 1]
+    spans = _instance_spans(capture)
+    known = [(i, spans[i.id]) for i in _known_reflectors_in_span(capture, target, spans)]
     assert [i.id for i, _ in known] == [60]
-    channels = pl.elevation_zero_channels(capture.array)
-    samples = pl.static_channel_data(pl._calibrated(capture, capture.radar_cube()), channels)
-    cleaned, cancelled = pl._cancel_known_reflectors(capture, samples, channels, known,
+    channels = elevation_zero_channels(capture.array)
+    samples = static_channel_data(_calibrated(capture, capture.radar_cube()), channels)
+    cleaned, cancelled = _cancel_known_reflectors(capture, samples, channels, known,
                                                      target, OPTIONS)
     # the facade was ranged behind the person (its front at 25 m) and cancelled there
     ((facade_id, near_m, far_m),) = cancelled

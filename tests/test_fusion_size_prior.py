@@ -6,7 +6,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from metamoran.fusion.pipeline import PipelineOptions, _search_grid
+from metamoran.fusion.pipeline import PipelineOptions
+from metamoran.fusion.pipeline.search import _search_grid
 from metamoran.fusion.size_prior import MASK_EDGE_UNCERTAINTY_PX, span_depth_bounds_m
 from metamoran.radar.config import PRESETS
 
@@ -87,7 +88,7 @@ def test_search_grid_takes_the_floor_and_extends_to_a_finite_ceiling():
 
 def test_hidden_instances_whose_returns_are_gone_no_longer_trigger_the_closer_peak_rule():
     from metamoran.fusion.occlusion import OcclusionAssessment, choose_peak
-    from metamoran.fusion.pipeline import _hidden_with_returns_left
+    from metamoran.fusion.pipeline.reflectors import _hidden_with_returns_left
 
     hides = OcclusionAssessment(False, in_front_of=(5, 7), mono_depth_m=8.5,
                                 in_front_of_mono_depth_m=(24.0, 30.0))
@@ -131,7 +132,7 @@ def test_a_far_car_whose_monocular_depth_is_far_too_short_is_still_ranged():
 
 
 def test_p_of_d_beyond_the_size_ceiling_is_set_aside_but_never_all_of_it():
-    from metamoran.fusion.pipeline import _within_ceiling
+    from metamoran.fusion.pipeline.search import _within_ceiling
 
     d = np.linspace(5.0, 60.0, 1101)
     # a stop sign at 22.5 m and the facade behind it at 38.5 m, stronger (dev plos 44/20)

@@ -113,7 +113,7 @@ def test_assess_occlusion_records_the_monocular_depths_it_ordered_by():
 def test_returns_of_segmented_carts_are_not_the_object():
     """Two carts: one unflagged in front (its front and body ~0.8 m deep), one flagged
     and ranged behind the strongest peak; the object's weaker return is still chosen."""
-    from metamoran.fusion.pipeline import (
+    from metamoran.fusion.pipeline.reflectors import (
         _UNKNOWN_OCCLUDER_EXTENT_M,
         _RangedInstance,
         _without_explained,
