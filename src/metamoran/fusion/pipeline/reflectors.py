@@ -1,7 +1,7 @@
-"""The other reflectors in an object's span (paper Sec. 6.1).
+"""The other reflectors in an object's span (paper Sec. 4.2 and 6.1).
 
-Segmented objects of known class behind or in front of the target are ranged in their own
-window and cancelled (``_known_reflectors_in_span``, ``_cancel_known_reflectors``);
+Segmented objects of known class clearly in front of or behind the target are ranged in
+their own window and cancelled (``_known_reflectors_in_span``, ``_cancel_known_reflectors``);
 segmented unknown instances (carts) are ranged and their returns set aside in P(d)
 (``_unknown_instances_ranged``, ``_without_explained``); an instance hidden behind the
 target whose return is already gone no longer counts (``_hidden_with_returns_left``).

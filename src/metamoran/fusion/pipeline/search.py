@@ -1,7 +1,9 @@
-"""The depths searched for one object: the monocular window widened to what the
-configuration can range (``_search_reach_m``, ``_search_grid``), and the size prior's bounds
-of a whole object spanning its mask (``_span_bounds``, ``_within_ceiling``; paper
-Sec. 4.3).
+"""The depths searched for one object.
+
+The grid over what the configuration can range (``_search_reach_m``), limited to the
+monocular window (``_search_grid``), and the bounds a whole object of its class spanning
+its mask puts on its depth (``_span_bounds``, ``_within_ceiling``;
+:mod:`metamoran.fusion.size_prior`).
 """
 
 from __future__ import annotations
