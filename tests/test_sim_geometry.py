@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 
 from metamoran.sim import geometry as g
+from metamoran.sim.geometry.rays import _primitive_bounds
 
 
 def _unit(v):
@@ -109,11 +110,11 @@ def test_surface_points_drop_buried_faces():
 def test_composite_dimensions():
     ground_z = -1.2
     car = g.car_surfaces([0.0, 20.0, ground_z], np.pi / 2)
-    low, high = g._primitive_bounds(car)
+    low, high = _primitive_bounds(car)
     np.testing.assert_allclose(high - low, [4.5, 1.8, 1.5 - 0.15], atol=1e-9)
     assert high[2] == pytest.approx(ground_z + 1.5)
     person = g.person_surfaces([0.0, 5.0, ground_z])
-    low, high = g._primitive_bounds(person)
+    low, high = _primitive_bounds(person)
     assert high[2] - ground_z == pytest.approx(1.75)
     assert high[0] - low[0] == pytest.approx(0.5, abs=0.01)
     sign = g.stop_sign_surfaces([0.0, 5.0, ground_z])
