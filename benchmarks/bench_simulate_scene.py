@@ -1,5 +1,7 @@
-"""Benchmarks of the simulator: the radar's static fast path (issue 3) and the
-per-scene simulation cost of the evaluation (issue 6, ``simulate_eval_scene[...]``).
+"""Benchmarks of the simulator: the radar's static fast path (issue 3), the
+per-scene simulation cost of the evaluation (issue 6, ``simulate_eval_scene[...]``) and
+the 4-frame moving captures of ``--moving-frames 4`` (issue 5,
+``simulate_moving_frames[...]``).
 
 ``simulate_scene``: a 5,000-scatterer static scene for the full cascade (12 TX x 16 RX =
 192 channels, 256 samples, 64 loops; TI's default profile), one frame with thermal noise
@@ -11,6 +13,7 @@ static tones, series matrix products, direct or low-rank, for moving ones).
 
 from __future__ import annotations
 
+import functools
 import time
 
 import numpy as np
@@ -18,15 +21,15 @@ import numpy as np
 from metamoran.radar.array import mmwcas_array
 from metamoran.radar.config import PRESETS
 from metamoran.sim.link_budget import DEFAULT_LINK_BUDGET
-from metamoran.sim.radar_signal import simulate_scene
+from metamoran.sim.radar_signal import quantize_int16, simulate_scene
 from metamoran.sim.radar_signal.paths import _channel_tones
 from metamoran.sim.scatterers import ScattererSet
 from metamoran.sim.scene import Scene, SceneObject
 
 try:
-    from harness import median_seconds, record
+    from harness import median_cpu_seconds, median_seconds, record
 except ImportError:  # run as a module from the repository root
-    from benchmarks.harness import median_seconds, record
+    from benchmarks.harness import median_cpu_seconds, median_seconds, record
 
 N_SCATTERERS = 5000
 TARGET_S = 2.0
@@ -75,7 +78,8 @@ def run() -> list[dict]:
                    baseline_median_s=baseline_s, target_s=TARGET_S,
                    n_scatterers=N_SCATTERERS, channels=192, samples=config.n_samples,
                    loops=config.n_loops, cpu_s=cpu_s,
-                   meets_target=bool(median_s <= TARGET_S))] + _scene_simulation_records()
+                   meets_target=bool(median_s <= TARGET_S))] + (
+        _scene_simulation_records() + _moving_frames_records())
 
 
 def _scene_simulation_records() -> list[dict]:
@@ -123,3 +127,45 @@ def _scene_simulation_records() -> list[dict]:
                               target_s=1.2 if scenario.startswith("depth") else None,
                               n_scenes=len(specs)))
     return records
+
+
+def _moving_frames_records() -> list[dict]:
+    """CPU seconds of a 4-frame ``long-range-moving`` cube (walker and car at 200 m, seed
+    1), from the scene to the (frames, loops, tx, rx, samples) array the detector takes.
+
+    Measured: ``simulate_scene(n_frames=4)`` (quantised in place) and the frames copied
+    into one preallocated array, as :meth:`metamoran.types.Capture.radar_cubes` does.
+    Baseline: the same samples the way session 13 made them, a quantised copy of the
+    float cube (:func:`quantize_int16`) and ``np.stack`` of the frames' copies. The two
+    give identical bytes (checked here). CPU time, median of 3.
+    """
+    from metamoran.sim.scenarios import make_scene, scene_config
+
+    records = []
+    for label in ("person", "car"):
+        scene = make_scene("long-range-moving", seed=1, label=label, distance_m=200.0)
+        config = scene_config(scene)
+        measured = functools.partial(_frames_in_one_array, scene, config)
+        baseline = functools.partial(_frames_stacked_from_a_quantised_copy, scene, config)
+        if measured().tobytes() != baseline().tobytes():
+            raise AssertionError(f"4-frame {label} cubes differ between the two paths")
+        records.append(record(
+            f"simulate_moving_frames[{label}]", median_cpu_seconds(measured, repeat=3),
+            baseline="quantised copy + np.stack (session 13)",
+            baseline_median_s=median_cpu_seconds(baseline, repeat=3),
+            clock="process_time (CPU s)", frames=4, distance_m=200.0))
+    return records
+
+
+def _frames_in_one_array(scene, config) -> np.ndarray:
+    cube = simulate_scene(scene, config=config, n_frames=4, seed=0)
+    out = np.empty_like(cube)
+    for k in range(len(cube)):
+        out[k] = cube[k].copy()  # FrameSource.frame's copy, into Capture.radar_cubes' array
+    return out
+
+
+def _frames_stacked_from_a_quantised_copy(scene, config) -> np.ndarray:
+    cube = quantize_int16(simulate_scene(scene, config=config, n_frames=4, seed=0,
+                                         quantize=False))
+    return np.stack([frame.copy() for frame in cube])

@@ -1,6 +1,7 @@
 """SHA-256 of the radar cubes of one scene of every scenario, as the evaluation simulates
-them, plus a mismatched, partly empty, frame-selected ``simulate_frames`` call: run on two
-code versions to check that a refactor of the simulator changes nothing.
+them (1, 2 and 4 frames), plus a mismatched, partly empty, frame-selected
+``simulate_frames`` call: run on two code versions to check that a refactor of the
+simulator changes nothing.
 
     PYTHONPATH=src python notes/sim-radar-scripts/scenario_cube_hashes.py
 """
@@ -14,7 +15,7 @@ from metamoran.sim.scenarios import SCENARIOS, make_scene, scene_config
 
 for scenario in SCENARIOS:
     spec = {"scenario": scenario, "seed": 3, "index": 1}
-    for frames in (1, 2):
+    for frames in (1, 2, 4):
         spec["moving_frames"] = frames
         capture = simulated_scene_capture(spec)
         cube = capture.radar_cube() if frames == 1 else capture.radar_cubes(frames)

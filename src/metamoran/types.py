@@ -151,7 +151,12 @@ class Capture:
         """``n_frames`` consecutive frames from the selected one, complex64
         (frames, loops, tx, rx, samples), TX-id order (:meth:`require_frames` first)."""
         frames = self.require_frames(n_frames)
-        return np.stack([self.frames.frame(i) for i in frames])
+        first = self.frames.frame(frames[0])
+        cubes = np.empty((len(frames),) + first.shape, first.dtype)
+        cubes[0] = first
+        for k, index in enumerate(frames[1:], start=1):  # np.stack, one frame held at a time
+            cubes[k] = self.frames.frame(index)
+        return cubes
 
     def require_frames(self, n_frames: int) -> range:
         """The indices of ``n_frames`` consecutive frames from the selected one.

@@ -15,7 +15,7 @@ from ..link_budget import DEFAULT_LINK_BUDGET, LinkBudget, noise_std_counts
 from ..scatterers import ScattererSet
 from .moving import _moving_chirps
 from .paths import _channel_tones
-from .receiver import ChannelMismatch, _add_noise, quantize_int16
+from .receiver import ChannelMismatch, _add_noise, _quantize_int16_in_place
 from .tones import _sum_tones
 
 
@@ -137,7 +137,9 @@ def simulate_frames(
                    frames=kept, n_frames=n_frames)
     for position, frame in enumerate(kept):
         cube[position, : int(empty[frame])] = 0
-    return quantize_int16(cube) if quantize else cube
+    if quantize:
+        _quantize_int16_in_place(cube)
+    return cube
 
 
 def _kept_frames(keep_frames: tuple[int, ...] | None, n_frames: int) -> tuple[int, ...]:

@@ -71,13 +71,27 @@ def quantize_int16(cube: np.ndarray) -> np.ndarray:
     the int16 round trip does. NaN or infinite samples raise ``ValueError`` as there.
     """
     out = np.array(cube, dtype=np.complex64, copy=True)
-    parts = out.view(np.float32)
-    if not np.all(np.isfinite(parts)):
+    _quantize_int16_in_place(out)
+    return out
+
+
+def _quantize_int16_in_place(cube: np.ndarray) -> None:
+    """:func:`quantize_int16` of a complex64 ``cube``, written into it.
+
+    For the simulator's own cube (:func:`simulate_frames`), which nothing else holds:
+    the same values without a second cube-sized array (a 4-frame ``range-320m`` cube is
+    100 MB, and allocating and first touching it costs as much as the rounding).
+    """
+    if cube.dtype != np.complex64:
+        raise ValueError(f"cube must be complex64, got {cube.dtype}")
+    parts = cube.view(np.float32)
+    # min and max propagate NaN and hold any infinity: the np.all(np.isfinite(parts))
+    # test, without its cube-sized boolean temporary
+    if parts.size and not (np.isfinite(parts.min()) and np.isfinite(parts.max())):
         raise ValueError("samples must be finite to quantize them")
     np.rint(parts, out=parts)
     np.clip(parts, np.iinfo(np.int16).min, np.iinfo(np.int16).max, out=parts)
     parts += np.float32(0.0)
-    return out
 
 
 
