@@ -9,7 +9,7 @@ MAP.json maps each new module to the names it holds (``objects_map.json``);
 HEADERS_DIR holds ``<module>.txt`` (its docstring) and ``__init__.txt``. Each module gets
 the old import block (relative imports one level deeper, only the names it uses) and
 imports of the names it uses from its siblings; ``__init__`` re-exports the old
-``__all__``. Check the result with ``split_check.py OLD.py NEW_PACKAGE_DIR``.
+``__all__`` (other importers name the new module). Check the result with ``split_check.py OLD.py NEW_PACKAGE_DIR``.
 """
 import ast, os, sys
 OLD = sys.argv[1]      # old module file

@@ -15,7 +15,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .report import METHOD_TITLES, METHODS
+from .report.definitions import METHOD_TITLES, METHODS
 
 __all__ = ["write_figures"]
 
