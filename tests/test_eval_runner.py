@@ -187,8 +187,10 @@ def test_the_real_scene_dependencies_cover_the_evaluation_path_only():
                    "fusion/radar_only.py", "io/mmwcas.py", "radar/processing.py",
                    "eval/scene.py", "eval/metrics.py", "eval/runner.py", "types.py",
                    "data/weak_reflection_bounds.json", "data/mono_depth_error_model.json",
-                   "fusion/moving/detect.py"):
+                   "fusion/moving/detect.py", "sim/objects/__init__.py", "sim/objects/person.py",
+                   "sim/scatterers/__init__.py", "sim/scatterers/ground.py"):
         assert needed in relative, needed
-    for unrelated in ("cli/eval.py", "cli/main.py", "eval/report.py", "eval/figures.py",
-                      "demo.py", "fusion/moving/figures.py"):
+    for unrelated in ("cli/eval.py", "cli/main.py", "eval/report/__init__.py",
+                      "eval/report/summary.py", "eval/figures.py", "demo.py",
+                      "fusion/moving/figures.py"):
         assert unrelated not in relative, unrelated
