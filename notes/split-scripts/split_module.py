@@ -100,9 +100,15 @@ public = ast.literal_eval(all_node.value)
 init_header = open(os.path.join(HEADERS_DIR, "__init__.txt")).read().rstrip("\n")
 init = f'"""{init_header}\n"""\n\nfrom __future__ import annotations\n\n'
 for module, names in MODULES.items():
-    pub = [n for n in public if module_of[n] == module]
+    pub = [n for n in public if module_of.get(n) == module]
     if pub:
         init += f"from .{module} import {', '.join(pub)}\n"
+for n in imports:  # names of __all__ the old module imported: re-exported from their origin
+    if isinstance(n, ast.ImportFrom) and n.module != "__future__":
+        keep = [a.name for a in n.names if (a.asname or a.name) in public]
+        if keep:
+            level = n.level + 1 if n.level else 0
+            init += f"from {'.' * level}{n.module or ''} import " + ", ".join(keep) + "\n"
 init += "\n__all__ = [\n" + "".join(f'    "{n}",\n' for n in public) + "]\n"
 open(os.path.join(PKG, "__init__.py"), "w").write(init)
 print("blocks", len(blocks))
