@@ -8,19 +8,22 @@ import pytest
 from fixtures.point_targets import PointTarget, point_target_cube
 from metamoran.constants import SPEED_OF_LIGHT_M_PER_S
 from metamoran.fusion.clutter import (
-    _level_above_floor,
-    _local_maxima_chosen,
-    _refine_peak,
-    _refine_peaks,
-    _refinement_reach_bins,
-    _select_peaks_in_region,
-    _select_peaks_literal,
-    _strongest_separated,
-    _strongest_separated_fast,
     cancel_clutter,
     cancel_peaks,
     cancel_peaks_literal,
     point_on_plane,
+)
+from metamoran.fusion.clutter.cancel import _level_above_floor
+from metamoran.fusion.clutter.literal import (
+    _refine_peak,
+    _select_peaks_literal,
+    _strongest_separated,
+)
+from metamoran.fusion.clutter.refine import _refine_peaks, _refinement_reach_bins
+from metamoran.fusion.clutter.selection import (
+    _local_maxima_chosen,
+    _select_peaks_in_region,
+    _strongest_separated_fast,
 )
 from metamoran.fusion.geometry import AngularSpan
 from metamoran.fusion.heatmap import Heatmap, range_azimuth_heatmap, ula_elements
