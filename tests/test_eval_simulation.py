@@ -25,7 +25,7 @@ from metamoran.radar.config import PRESETS
 from metamoran.sim.bundle import PROCESSED_FRAME, simulate_capture, simulated_capture
 from metamoran.sim.radar_signal import quantize_int16, simulate_frames
 from metamoran.sim.radar_signal.receiver import _add_noise
-from metamoran.sim.scatterers import ScattererSet
+from metamoran.sim.scatterers import ScattererSet, concat_scatterers
 from metamoran.types import Capture, Instance, Segmentation
 
 ARRAY = mmwcas_array()
@@ -159,6 +159,26 @@ def test_quantize_int16_equals_the_writers_rounding_and_clipping():
     assert quantize_int16(cube).tobytes() == expected.tobytes()  # -0.0 becomes +0.0 too
     with pytest.raises(ValueError, match="finite"):
         quantize_int16(np.array([np.nan + 0j], np.complex64))
+
+
+def test_simulated_cube_is_quantised_in_place_to_the_same_words():
+    """``simulate_frames`` rounds its own cube in place: the same bytes as the public
+    ``quantize_int16`` of the float cube, with the same noise; clipping included (a
+    strong near scatterer drives some samples past full scale)."""
+    config = PRESETS["ti-default"].with_(n_loops=8)
+    scatterers = _moving_and_static_scatterers()
+    loud = ScattererSet(np.array([[0.0, 1.5, 0.0]]), np.array([25.0 + 0j]))
+
+    def simulate(quantize):
+        return simulate_frames(concat_scatterers([scatterers, loud]), config=config,
+                               array=ARRAY, n_frames=2, rng=np.random.default_rng([7, 2]),
+                               quantize=quantize)
+
+    words = simulate(True)
+    assert words.tobytes() == quantize_int16(simulate(False)).tobytes()
+    parts = words.view(np.float32)
+    clipped = (parts >= np.iinfo(np.int16).max) | (parts <= np.iinfo(np.int16).min)
+    assert 0.0 < clipped.mean() < 0.9
 
 
 def test_bystander_truths_are_the_other_objects_at_the_truth_instant():
