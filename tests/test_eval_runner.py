@@ -191,7 +191,8 @@ def test_the_real_scene_dependencies_cover_the_evaluation_path_only():
                    "data/weak_reflection_bounds.json", "data/mono_depth_error_model.json",
                    "fusion/moving/detect.py", "sim/objects/__init__.py", "sim/objects/person.py",
                    "sim/scatterers/__init__.py", "sim/scatterers/ground.py",
-                   "fusion/clutter/__init__.py", "fusion/clutter/cancel.py"):
+                   "fusion/clutter/__init__.py", "fusion/clutter/cancel.py",
+                   "radar/config/__init__.py", "radar/config/studio_json.py"):
         assert needed in relative, needed
     for unrelated in ("cli/eval.py", "cli/main.py", "eval/report/__init__.py",
                       "eval/report/summary.py", "eval/figures.py", "demo.py",

@@ -27,8 +27,8 @@ def render_markdown(doc: dict, figures: Sequence[str | PathLike] = ()) -> str:
               f"{doc['n_failed']} failed. Code version `{doc.get('code_version')}`.", ""]
     if doc.get("moving_frames"):
         lines += [f"The moving-object detector integrated {doc['moving_frames']} consecutive "
-                  "frames from the processed one (`--moving-frames`; the paper's processing, "
-                  "and the default, is one frame).", ""]
+                  "frames from the processed one (`--moving-frames`; the default is one "
+                  "frame).", ""]
     lines += ["## Headline numbers beside the paper", "",
               "| quantity | ours | paper | target met | why (computed) |",
               "|---|---|---|---|---|"]

@@ -137,7 +137,8 @@ def sweep_detection_range(
         Scenario of the default ``simulate``.
     n_frames : int
         Consecutive frames the default ``simulate`` renders and :func:`detect_moving`
-        integrates (1: one frame, the paper's processing).
+        integrates (1: one frame, standard Doppler processing; the paper does not say
+        it integrated more).
     match_range_m, match_azimuth_deg : float
         A detection is the target's when within these of its true depth and of its
         azimuth span (a car's strongest scatterer may lie a few metres behind its

@@ -75,7 +75,8 @@ class PipelineOptions:
         Consecutive frames, from the processed one, that the moving-object detector
         integrates (:func:`metamoran.fusion.moving.detect_moving`: with more than one,
         its frame-integrating detector adds slow movers too weak for one frame). The
-        capture must hold them. Default 1: one frame, the paper's processing.
+        capture must hold them. Default 1: one frame, standard Doppler processing (the
+        paper does not say it integrated more).
     confidence_model : ConfidenceModel, optional
         Model of each object's ``confidence`` (:mod:`metamoran.fusion.confidence`: the
         probability that its depth is within 2 m of the truth). Default: the shipped
