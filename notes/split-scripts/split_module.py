@@ -1,29 +1,31 @@
 """Split a module into a package of the same name, every top-level definition moved
 verbatim (with the attribute docstring that follows a constant), as session 14 did for
-``sim/objects.py``:
+seven modules (``*_map.json`` and ``*_headers/`` beside this file):
 
     python notes/split-scripts/split_module.py OLD.py NEW_PACKAGE_DIR HEADERS_DIR MAP.json
     ruff check --fix --select F401,I NEW_PACKAGE_DIR
+    python notes/split-scripts/split_check.py OLD.py NEW_PACKAGE_DIR
 
-MAP.json maps each new module to the names it holds (``objects_map.json``);
-HEADERS_DIR holds ``<module>.txt`` (its docstring) and ``__init__.txt``. Each module gets
-the old import block (relative imports one level deeper, only the names it uses) and
-imports of the names it uses from its siblings; ``__init__`` re-exports the old
-``__all__`` (other importers name the new module). Check the result with ``split_check.py OLD.py NEW_PACKAGE_DIR``.
+OLD.py is the module as it was (``git show 8f86f3c:src/metamoran/sim/objects.py``; the
+other six likewise). MAP.json maps each new module to the names it holds; HEADERS_DIR holds ``<module>.txt``
+(its docstring) and ``__init__.txt``. Each module gets the old import block (relative
+imports one level deeper, only the names it uses) and imports of the names it uses from
+its siblings; ``__init__`` re-exports the old ``__all__`` (other importers name the new
+module). Lazy relative imports inside function bodies are not rewritten: each needs one
+more dot by hand, and ``split_check.py`` then lists its function as the one difference.
 """
-import ast, os, sys
-OLD = sys.argv[1]      # old module file
-PKG = sys.argv[2]      # new package dir
+import ast
+import json
+import os
+import sys
+
+OLD, PKG, HEADERS_DIR, MAP = sys.argv[1:5]  # old module, new package dir, headers, map
 src = open(OLD).read()
 lines = src.splitlines(keepends=True)
 tree = ast.parse(src)
-
-import json
-MODULES = json.load(open(sys.argv[4]))
-HEADERS_DIR = sys.argv[3]
+MODULES = json.load(open(MAP))
 
 imports, blocks, order, span = [], {}, [], {}
-docstring = ast.get_docstring(tree)
 body = tree.body[1:]
 i = 0
 while i < len(body):
