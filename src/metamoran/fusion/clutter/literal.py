@@ -1,5 +1,6 @@
-""":func:`cancel_peaks_literal`, :func:`cancel_peaks` as first written (one template, peak
-selection and refinement at a time): the reference its fast path must equal
+""":func:`cancel_peaks_literal`, :func:`cancel_peaks` as first written (each cycle
+beamforms the residual from scratch, takes the full padded range spectrum and refines
+and synthesises every peak on its own): the reference its fast path must equal
 (tests/test_fusion_clutter.py, benchmarks/bench_clutter.py).
 """
 

@@ -17,7 +17,6 @@ Doppler depth) and
 ``metamoran.fusion.radar_only.run_radar_only(capture, cube=cube) -> list[ObjectResult]``
 (``mode: "radar_only"`` when the camera, its segmentation or its depth is missing).
 
-
 Modules
 -------
 One file per step; this package re-exports the public names, the private step helpers

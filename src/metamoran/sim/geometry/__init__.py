@@ -14,7 +14,6 @@ The composite builders (:func:`car_surfaces`, :func:`person_surfaces`, ...) retu
 tuples of primitives with the dimensions of the paper's objects (Sec. 7: car, person,
 0.762 m stop sign, carts as occluders; buildings, fences and lamp posts as clutter).
 
-
 Modules
 -------
 One file per step; this package re-exports the public names, the private helpers stay in
