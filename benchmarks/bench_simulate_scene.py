@@ -137,7 +137,8 @@ def _moving_frames_records() -> list[dict]:
     into one preallocated array, as :meth:`metamoran.types.Capture.radar_cubes` does.
     Baseline: the same samples the way session 13 made them, a quantised copy of the
     float cube (:func:`quantize_int16`) and ``np.stack`` of the frames' copies. The two
-    give identical bytes (checked here). CPU time, median of 3.
+    give identical bytes (checked first, which also warms both paths up). CPU time,
+    median of 3.
     """
     from metamoran.sim.scenarios import make_scene, scene_config
 
@@ -150,9 +151,9 @@ def _moving_frames_records() -> list[dict]:
         if measured().tobytes() != baseline().tobytes():
             raise AssertionError(f"4-frame {label} cubes differ between the two paths")
         records.append(record(
-            f"simulate_moving_frames[{label}]", median_cpu_seconds(measured, repeat=3),
+            f"simulate_moving_frames[{label}]", median_cpu_seconds(measured, repeat=3, warmup=0),
             baseline="quantised copy + np.stack (session 13)",
-            baseline_median_s=median_cpu_seconds(baseline, repeat=3),
+            baseline_median_s=median_cpu_seconds(baseline, repeat=3, warmup=0),
             clock="process_time (CPU s)", frames=4, distance_m=200.0))
     return records
 
