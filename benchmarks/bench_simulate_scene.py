@@ -133,8 +133,8 @@ def _moving_frames_records() -> list[dict]:
     """CPU seconds of a 4-frame ``long-range-moving`` cube (walker and car at 200 m, seed
     1), from the scene to the (frames, loops, tx, rx, samples) array the detector takes.
 
-    Measured: ``simulate_scene(n_frames=4)`` (quantised in place) and the frames copied
-    into one preallocated array, as :meth:`metamoran.types.Capture.radar_cubes` does.
+    Measured: ``simulate_scene(n_frames=4)`` (quantised in place) and
+    :meth:`metamoran.types.Capture.radar_cubes` over its frames (one preallocated array).
     Baseline: the same samples the way session 13 made them, a quantised copy of the
     float cube (:func:`quantize_int16`) and ``np.stack`` of the frames' copies. The two
     give identical bytes (checked first, which also warms both paths up). CPU time,
@@ -159,11 +159,15 @@ def _moving_frames_records() -> list[dict]:
 
 
 def _frames_in_one_array(scene, config) -> np.ndarray:
+    from pathlib import Path
+
+    from metamoran.sim.bundle import SimulatedFrames
+    from metamoran.types import Capture
+
     cube = simulate_scene(scene, config=config, n_frames=4, seed=0)
-    out = np.empty_like(cube)
-    for k in range(len(cube)):
-        out[k] = cube[k].copy()  # FrameSource.frame's copy, into Capture.radar_cubes' array
-    return out
+    capture = Capture(root=Path("<benchmark>"), config=config, array=mmwcas_array(),
+                      frames=SimulatedFrames(cube, (0, 1, 2, 3), 4), frame_index=0)
+    return capture.radar_cubes(4)
 
 
 def _frames_stacked_from_a_quantised_copy(scene, config) -> np.ndarray:
