@@ -6,28 +6,17 @@ import numpy as np
 import pytest
 from PIL import Image
 
+from fixtures.small_bundle import CAMERA, CONFIG, EXTRINSICS, HEIGHT, WIDTH
 from metamoran.errors import InputError
 from metamoran.io.bundle import write_capture_bundle
 from metamoran.io.capture import load_capture
 from metamoran.radar.array import AntennaArray, mmwcas_array
-from metamoran.radar.config import PRESETS
 from metamoran.types import (
-    CameraModel,
-    Extrinsics,
     Instance,
     ObjectTruth,
     RadarCalibration,
     Segmentation,
 )
-
-CONFIG = PRESETS["ti-default"].with_(n_samples=16, n_loops=2)
-WIDTH, HEIGHT = 40, 30
-CAMERA = CameraModel(K=np.array([[50.0, 0.0, 19.5], [0.0, 50.0, 14.5], [0.0, 0.0, 1.0]]),
-                     dist=np.array([0.01, -0.002, 0.0, 0.0, 0.0003]), width=WIDTH,
-                     height=HEIGHT)
-# camera x right, y down, z forward -> radar x right, y forward, z up; camera 15 cm above
-EXTRINSICS = Extrinsics(rotation=np.array([[1.0, 0, 0], [0, 0, 1.0], [0, -1.0, 0]]),
-                        translation_m=np.array([0.0, 0.0, 0.15]))
 
 
 def _frames(n_frames=3):

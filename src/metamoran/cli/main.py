@@ -39,6 +39,7 @@ def _register() -> None:
     cli.add_command(__import__(f"{__package__}.eval", fromlist=["command"]).command)
     cli.add_command(__import__(f"{__package__}.simulate", fromlist=["command"]).command)
     cli.add_command(__import__(f"{__package__}.run", fromlist=["command"]).command)
+    cli.add_command(__import__(f"{__package__}.bundle", fromlist=["command"]).command)
 
 
 _register()

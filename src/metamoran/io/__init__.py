@@ -10,14 +10,19 @@ mmwcas
     :class:`~metamoran.types.FrameSource`), ``write_mmwcas`` (chip data and index files,
     2 GB rollover), ``write_mmwave_json``, ``quantize_to_int16``.
 capture
-    ``load_capture(path) -> Capture``: validates ``capture.json`` and every part it names;
-    the ``adc.npy`` form; JSON Schema helpers ``load_schema`` / ``validate_json``.
+    ``load_capture(path) -> Capture``: validates ``capture.json`` and every part it names
+    (``read_truth``, ``read_mono_depth``, ``read_lidar`` for single files); the ``adc.npy``
+    form; JSON Schema helpers ``load_schema`` / ``validate_json``.
 segmentation
     ``segmentation.json`` with COCO RLE masks: ``read_segmentation``,
     ``write_segmentation``, ``segmentation_dict``.
 bundle
     ``write_capture_bundle`` (the whole bundle, atomically), ``capture_json_dict``,
     ``truth_json_dict``.
+assemble
+    ``assemble_capture``: a bundle around a recorded MMWCAS folder and the rig's
+    calibration files, each checked by the reader ``load_capture`` uses (``metamoran
+    bundle``).
 radar_calibration
     ``radar_calibration.json`` (owned by the calibration area).
 

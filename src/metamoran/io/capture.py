@@ -33,8 +33,8 @@ from .json_fields import check_rotation, describe_json_value, read_json, short_j
 from .mmwcas import open_mmwcas
 from .segmentation import read_segmentation
 
-__all__ = ["load_capture", "read_truth", "NpyFrames", "load_schema", "validate_json",
-           "read_json_document"]
+__all__ = ["load_capture", "read_truth", "read_mono_depth", "read_lidar", "NpyFrames",
+           "load_schema", "validate_json", "read_json_document"]
 
 CAPTURE_FORMAT_NAME = "metamoran.capture"
 """``format`` of ``capture.json`` (CAPTURE_FORMAT.md)."""
@@ -365,7 +365,16 @@ def _load_npy(path: Path, what: str, *, mmap_mode: str | None = None) -> np.ndar
         raise InputError(path, what, expected="a .npy array", found=found) from None
 
 
-def _mono_depth(path: Path, camera: CameraModel | None) -> np.ndarray:
+def read_mono_depth(path: str | PathLike, camera: CameraModel | None = None) -> np.ndarray:
+    """Read and validate ``mono_depth.npy``: float32 (H, W) metres, NaN where unknown.
+
+    Raises
+    ------
+    InputError
+        Not a ``.npy`` array (or a pickle), not float32, not 2-D or not the camera's
+        (height, width), or pixels that are negative, zero or infinite.
+    """
+    path = Path(path)
     depth = _load_npy(path, "monocular depth")
     if depth.dtype != np.float32:
         raise InputError(path, "monocular depth dtype", expected="float32", found=depth.dtype)
@@ -383,7 +392,15 @@ def _mono_depth(path: Path, camera: CameraModel | None) -> np.ndarray:
     return depth
 
 
-def _lidar(path: Path) -> np.ndarray:
+def read_lidar(path: str | PathLike) -> np.ndarray:
+    """Read and validate ``lidar.npy``: float32 (N, 3) points in the radar frame.
+
+    Raises
+    ------
+    InputError
+        Not a ``.npy`` array (or a pickle), not float32 or not (N, 3).
+    """
+    path = Path(path)
     points = _load_npy(path, "lidar points")
     if points.dtype != np.float32:
         raise InputError(path, "lidar dtype", expected="float32", found=points.dtype)
@@ -417,13 +434,14 @@ def read_truth(path: str | PathLike) -> tuple[ObjectTruth, ...]:
     return tuple(objects)
 
 
-def _calibration(path: Path, manifest: Path, board: str | None, array: AntennaArray):
-    """The channel calibration, which must be for this capture's board and array."""
+def _calibration(path: Path, board_source: str, board: str | None, array: AntennaArray):
+    """The channel calibration, which must be for this capture's board (``board``, as
+    ``board_source`` gives it) and array."""
     from .radar_calibration import read_radar_calibration  # calibration's module
 
     calibration = read_radar_calibration(path)
     if board is not None and calibration.board != board:
-        raise InputError(path, "board", expected=f"{board!r} (radar.board of {manifest.name})",
+        raise InputError(path, "board", expected=f"{board!r} ({board_source})",
                          found=repr(calibration.board))
     table = np.shape(calibration.range_bin)
     if table != (array.n_tx, array.n_rx):
@@ -504,15 +522,15 @@ def load_capture(path: str | PathLike, *, truth: bool = True) -> Capture:
         shape = None if camera is None else (camera.height, camera.width)
         parts["segmentation"] = read_segmentation(seg_path, image_shape=shape)
     if "mono_depth" in doc:
-        parts["mono_depth_m"] = _mono_depth(
+        parts["mono_depth_m"] = read_mono_depth(
             _resolve(root, manifest, doc["mono_depth"], "monocular depth"), camera)
     if "lidar" in doc:
-        parts["lidar_m"] = _lidar(_resolve(root, manifest, doc["lidar"], "lidar points"))
+        parts["lidar_m"] = read_lidar(_resolve(root, manifest, doc["lidar"], "lidar points"))
     if truth and "truth" in doc:
         parts["truth"] = read_truth(_resolve(root, manifest, doc["truth"], "truth"))
     if "calibration" in doc["radar"]:
         parts["calibration"] = _calibration(
             _resolve(root, manifest, doc["radar"]["calibration"], "radar calibration"),
-            manifest, doc["radar"].get("board"), array)
+            f"radar.board of {manifest.name}", doc["radar"].get("board"), array)
     return Capture(root=root, config=config, array=array, frames=frames,
                    frame_index=frame_index, camera=camera, image=image, **parts)

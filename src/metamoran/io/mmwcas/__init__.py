@@ -25,7 +25,8 @@ Modules
 - ``layout``: chip names, rollover size, index dtypes, frame size, configuration checks.
 - ``mmwave_json``: :func:`mmwave_json_dict`, :func:`write_mmwave_json`.
 - ``writer``: :func:`write_mmwcas`, :func:`quantize_to_int16`.
-- ``reader``: :func:`open_mmwcas`, :class:`MmwcasFrames`, :func:`read_idx_file`.
+- ``reader``: :func:`open_mmwcas`, :class:`MmwcasFrames`, :func:`mmwcas_files`,
+  :func:`read_idx_file`.
 
 References
 ----------
@@ -45,7 +46,7 @@ from .layout import (
     frame_bytes_per_chip,
 )
 from .mmwave_json import mmwave_json_dict, write_mmwave_json
-from .reader import MmwcasFrames, open_mmwcas, read_idx_file
+from .reader import MmwcasFrames, mmwcas_files, open_mmwcas, read_idx_file
 from .writer import quantize_to_int16, write_mmwcas
 
 __all__ = [
@@ -57,6 +58,7 @@ __all__ = [
     "DEFAULT_MAX_FILE_BYTES",
     "MmwcasFrames",
     "open_mmwcas",
+    "mmwcas_files",
     "write_mmwcas",
     "write_mmwave_json",
     "mmwave_json_dict",

@@ -164,10 +164,7 @@ def open_mmwcas(
     -----
     Nothing but the index files is read here; data are memory-mapped on first use.
     """
-    directory = Path(directory)
-    if not directory.is_dir():
-        raise InputError(directory, "MMWCAS capture folder", expected="a directory",
-                         found="missing" if not directory.exists() else "a file")
+    directory = _capture_folder(directory)
     if config is None:
         config_source = _find_mmwave_json(directory)
         config = read_mmwave_json(config_source)
@@ -197,6 +194,45 @@ def open_mmwcas(
             chips.append(_ChipFile(data_path, n_frames))
         files.append(tuple(chips))
     return MmwcasFrames(directory, config, files, np.concatenate(timestamps))
+
+
+def mmwcas_files(directory: str | PathLike) -> tuple[Path, ...]:
+    """The files an MMWCAS capture folder consists of.
+
+    Parameters
+    ----------
+    directory : path-like
+        The folder mmWave Studio recorded into.
+
+    Returns
+    -------
+    tuple of Path
+        Its ``*.mmwave.json``, then the data and index file of each chip
+        (``master_0000_data.bin``, ``master_0000_idx.bin``, ``slave1_0000_data.bin``, ...)
+        of every rollover file in order. Other files in the folder (logs, scripts) are
+        not part of the capture.
+
+    Raises
+    ------
+    InputError
+        Not a folder; not exactly one ``*.mmwave.json``; a chip file missing (as
+        :func:`open_mmwcas`, which also checks the files' contents).
+    """
+    directory = _capture_folder(directory)
+    files = [_find_mmwave_json(directory)]
+    for file_index in _file_indices(directory):
+        for chip_name in CHIP_NAMES:
+            files += [directory / f"{chip_name}_{file_index:04d}_{kind}.bin"
+                      for kind in ("data", "idx")]
+    return tuple(files)
+
+
+def _capture_folder(directory: str | PathLike) -> Path:
+    directory = Path(directory)
+    if not directory.is_dir():
+        raise InputError(directory, "MMWCAS capture folder", expected="a directory",
+                         found="missing" if not directory.exists() else "a file")
+    return directory
 
 
 def _find_mmwave_json(directory: Path) -> Path:
