@@ -182,3 +182,69 @@ def test_a_broken_truth_file_does_not_stop_a_run(bundle, tmp_path, capsys):
     doc = _result_of(own, tmp_path / "o", "--objects", "1")
     assert doc["objects"][0]["status"] == "ok"
     assert "ground truth ignored: " in capsys.readouterr().err
+
+
+def _without_timing(path):
+    doc = json.loads(path.read_text())
+    doc.pop("timing_s")
+    return doc
+
+
+@pytest.fixture(scope="module")
+def several(bundle, tmp_path_factory):
+    """Two copies of the fixture bundle and a broken capture, and one plain run's result."""
+    import shutil
+
+    path, _ = bundle
+    root = tmp_path_factory.mktemp("several")
+    for name in ("north", "south"):
+        shutil.copytree(path, root / name)
+    (root / "broken").mkdir()
+    (root / "broken" / "capture.json").write_text("{not json")
+    single = root / "single"
+    assert main(["run", str(path), "--out", str(single), "--no-figures", "--objects", "1"]) == 0
+    return root, _without_timing(single / "result.json")
+
+
+def test_several_captures_each_get_a_folder_and_a_bad_one_stops_only_itself(
+        several, tmp_path, capsys):
+    root, single = several
+    out = tmp_path / "out"
+    captures = [str(root / name) for name in ("north", "broken", "south")]
+    assert main(["run", *captures, "--out", str(out), "--no-figures", "--objects", "1",
+                 "--workers", "1"]) == 2
+    assert sorted(p.name for p in out.iterdir()) == ["north", "south"]
+    for name in ("north", "south"):
+        assert _without_timing(out / name / "result.json") == single
+    captured = capsys.readouterr()
+    err = captured.err.strip().splitlines()
+    assert err[0].startswith(f"{root / 'broken'}: error: ") and "capture.json" in err[0]
+    assert err[1] == "metamoran run: 1 of 3 captures failed" and len(err) == 2
+    assert f"{root / 'north'}: {out / 'north' / 'result.json'} (" in captured.out
+    assert f"{root / 'south'}: 1 person: ok" in captured.out
+
+
+def test_captures_with_one_folder_name_are_refused_before_any_work(bundle, tmp_path, capsys):
+    import shutil
+
+    path, _ = bundle
+    for parent in ("day1", "day2"):
+        shutil.copytree(path, tmp_path / parent / "cap")
+    out = tmp_path / "out"
+    assert main(["run", str(tmp_path / "day1" / "cap"), str(tmp_path / "day2" / "cap"),
+                 "--out", str(out)]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert err == ["metamoran: error: captures (expected distinct folder names (each names "
+                   "its output subfolder), found cap more than once)"]
+    assert not out.exists()
+
+
+@pytest.mark.slow
+def test_several_captures_on_dask_workers_give_the_same_results(several, tmp_path, capsys):
+    root, single = several
+    out = tmp_path / "out"
+    assert main(["run", str(root / "north"), str(root / "south"), "--out", str(out),
+                 "--no-figures", "--objects", "1", "--workers", "2"]) == 0
+    for name in ("north", "south"):
+        assert _without_timing(out / name / "result.json") == single
+    assert capsys.readouterr().err == ""

@@ -53,7 +53,10 @@ def main(argv: list[str] | None = None) -> int:
     """
     previous = _exit_on_sigterm()
     try:
-        cli.main(args=argv, prog_name="metamoran", standalone_mode=False)
+        # without standalone mode click returns a command's click.exceptions.Exit code
+        status = cli.main(args=argv, prog_name="metamoran", standalone_mode=False)
+        if isinstance(status, int) and not isinstance(status, bool):
+            return status
     except InputError as exc:
         click.echo(f"metamoran: error: {exc}", err=True)
         return 2

@@ -1,17 +1,22 @@
-"""``metamoran run``: the Metamoran pipeline on one capture bundle."""
+"""``metamoran run``: the Metamoran pipeline on one capture bundle, or on several."""
 
 from __future__ import annotations
 
+import os
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
 from pathlib import Path
 
 import click
 
 
 @click.command("run")
-@click.argument("capture", type=click.Path(exists=True, file_okay=False, path_type=Path))
+@click.argument("captures", nargs=-1, required=True,
+                type=click.Path(exists=True, file_okay=False, path_type=Path))
 @click.option("--out", "out_dir", required=True, type=click.Path(path_type=Path),
               help="Output directory: result.json and the figures are written under "
-                   "temporary names and renamed in; other files in it are kept.")
+                   "temporary names and renamed in; other files in it are kept. With "
+                   "several captures, one subfolder per capture, named as its folder.")
 @click.option("--objects", "object_ids", default=None,
               help="Comma-separated instance ids to range (default: every car, person "
                    "and stop sign; each is ranged as if alone, the others being clutter "
@@ -39,23 +44,22 @@ import click
                    "detector integrates (more than 1 also finds slow movers, such as "
                    "walkers, too weak for one frame; the capture must hold them).")
 @click.option("--no-figures", is_flag=True, help="Write result.json only.")
-def command(capture: Path, out_dir: Path, object_ids: str | None, coherent: bool,
-            no_clutter: bool, no_weak_bounds: bool, weak_bounds_path: Path | None,
-            segmenter_dir: Path | None, depth_dir: Path | None, radar_only: bool,
-            moving_frames: int, no_figures: bool) -> None:
-    """Range and image the objects of interest of CAPTURE; write OUT/result.json.
+@click.option("--workers", default=None, type=click.IntRange(min=1),
+              help="With several captures: worker processes of a local Dask cluster "
+                   "[default: CPU count; 1 runs them one after another here].")
+def command(captures: tuple[Path, ...], out_dir: Path, object_ids: str | None,
+            coherent: bool, no_clutter: bool, no_weak_bounds: bool,
+            weak_bounds_path: Path | None, segmenter_dir: Path | None,
+            depth_dir: Path | None, radar_only: bool, moving_frames: int, no_figures: bool,
+            workers: int | None) -> None:
+    """Range and image the objects of interest of each CAPTURE; write OUT/result.json.
 
     Progress goes to stderr; the result follows CAPTURE_FORMAT.md ("Result file").
+    Several captures each get OUT/<capture folder name>/; a capture that fails is
+    reported in one line and the others still run (exit status 2 if any failed).
     """
     from ..errors import InputError
-    from ..fusion.figures import FIGURE_NAMES, write_figures
-    from ..fusion.pipeline import PipelineOptions, run_pipeline
-    from ..fusion.result import write_result
-    from ..fusion.weak import load_bounds
-    from ..io.atomic import atomic_files_into, check_output_directory
-
-    def progress(message: str) -> None:
-        click.echo(f"metamoran run: {message}", err=True)
+    from ..io.atomic import check_output_directory
 
     ids = None
     if object_ids:
@@ -64,29 +68,83 @@ def command(capture: Path, out_dir: Path, object_ids: str | None, coherent: bool
         except ValueError:
             raise InputError(None, "--objects", expected="comma-separated integers",
                              found=object_ids) from None
+    settings = RunSettings(
+        object_ids=ids, coherent=coherent, cancel_clutter=not no_clutter,
+        use_weak_bounds=not no_weak_bounds, weak_bounds_path=weak_bounds_path,
+        segmenter_dir=segmenter_dir, depth_dir=depth_dir, radar_only=radar_only,
+        moving_frames=moving_frames, figures=not no_figures)
     check_output_directory(out_dir)  # before the work, not after it
+    if len(captures) == 1:
+        for line in run_capture(captures[0], out_dir, settings, progress=_progress):
+            click.echo(line)
+        return
+    failed = run_captures(captures, out_dir, settings, workers=workers)
+    if failed:
+        click.echo(f"metamoran run: {failed} of {len(captures)} captures failed", err=True)
+        raise click.exceptions.Exit(2)
+
+
+def _progress(message: str) -> None:
+    click.echo(f"metamoran run: {message}", err=True)
+
+
+@dataclass(frozen=True)
+class RunSettings:
+    """The options of ``metamoran run``, as one picklable value for worker processes."""
+
+    object_ids: tuple[int, ...] | None = None
+    coherent: bool = False
+    cancel_clutter: bool = True
+    use_weak_bounds: bool = True
+    weak_bounds_path: Path | None = None
+    segmenter_dir: Path | None = None
+    depth_dir: Path | None = None
+    radar_only: bool = False
+    moving_frames: int = 1
+    figures: bool = True
+
+
+def run_capture(capture: Path, out_dir: Path, settings: RunSettings, *,
+                progress: Callable[[str], None]) -> list[str]:
+    """Run the pipeline on one capture into ``out_dir``; the summary lines to print.
+
+    Raises
+    ------
+    InputError
+        Bad input (the capture, its parts, ``--objects``, the frames it lacks) before
+        anything is written.
+    """
+    from ..fusion.figures import FIGURE_NAMES, write_figures
+    from ..fusion.pipeline import PipelineOptions, run_pipeline
+    from ..fusion.result import write_result
+    from ..fusion.weak import load_bounds
+    from ..io.atomic import atomic_files_into
+
     loaded = _load_without_bad_truth(capture, progress)
-    loaded.require_frames(moving_frames)
-    if loaded.segmentation is None and segmenter_dir is not None and loaded.image is not None:
+    loaded.require_frames(settings.moving_frames)
+    if (loaded.segmentation is None and settings.segmenter_dir is not None
+            and loaded.image is not None):
         from ..vision.capture import segment_capture
         from ..vision.registry import load_segmenter
 
         progress("segmenting the camera image")
-        segment_capture(capture, load_segmenter(segmenter_dir))
+        segment_capture(capture, load_segmenter(settings.segmenter_dir))
         loaded = _load_without_bad_truth(capture, progress)
-    if loaded.mono_depth_m is None and depth_dir is not None and loaded.image is not None:
+    if (loaded.mono_depth_m is None and settings.depth_dir is not None
+            and loaded.image is not None):
         from ..vision.capture import estimate_capture_depth
         from ..vision.registry import load_depth_estimator
 
         progress("estimating monocular depth")
-        estimate_capture_depth(capture, load_depth_estimator(depth_dir))
+        estimate_capture_depth(capture, load_depth_estimator(settings.depth_dir))
         loaded = _load_without_bad_truth(capture, progress)
-    _check_object_ids(ids, loaded)
+    _check_object_ids(settings.object_ids, loaded)
     options = PipelineOptions(
-        object_ids=ids, coherent=coherent, cancel_clutter=not no_clutter,
-        use_weak_bounds=not no_weak_bounds,
-        weak_bounds=load_bounds(weak_bounds_path) if weak_bounds_path else None,
-        radar_only=radar_only, moving_frames=moving_frames,
+        object_ids=settings.object_ids, coherent=settings.coherent,
+        cancel_clutter=settings.cancel_clutter, use_weak_bounds=settings.use_weak_bounds,
+        weak_bounds=(load_bounds(settings.weak_bounds_path)
+                     if settings.weak_bounds_path else None),
+        radar_only=settings.radar_only, moving_frames=settings.moving_frames,
     )
     result = run_pipeline(loaded, options=options, progress=progress)
     if result.mode == "radar_only":
@@ -97,13 +155,72 @@ def command(capture: Path, out_dir: Path, object_ids: str | None, coherent: bool
     with atomic_files_into(out_dir, owned_names=("result.json", *FIGURE_NAMES),
                            last_names=("result.json",)) as tmp:
         write_result(tmp / "result.json", result)
-        if not no_figures:
+        if settings.figures:
             progress("figures")
             write_figures(tmp, loaded, result)
+    lines = []
     for obj in result.objects:
         depth = f"{obj.depth_m:.2f} m" if obj.depth_m is not None else "-"
-        click.echo(f"{obj.id} {obj.label}: {obj.status} {depth}")
-    click.echo(f"{out_dir / 'result.json'} ({result.timing_s.get('total', 0):.1f} s)")
+        lines.append(f"{obj.id} {obj.label}: {obj.status} {depth}")
+    lines.append(f"{out_dir / 'result.json'} ({result.timing_s.get('total', 0):.1f} s)")
+    return lines
+
+
+def run_captures(captures: Sequence[Path], out_dir: Path, settings: RunSettings, *,
+                 workers: int | None = None) -> int:
+    """Run every capture into ``out_dir/<its folder name>/``; how many failed.
+
+    Each capture's summary, or its one-line error, is printed as it finishes, prefixed
+    by the capture; a failure does not stop the others. ``workers`` > 1 (default: the
+    CPU count) runs them on a local Dask cluster of single-threaded processes.
+    """
+    from ..errors import InputError
+
+    names = [Path(os.path.abspath(c)).name for c in captures]
+    clashes = sorted({n for n in names if names.count(n) > 1})
+    if clashes:
+        raise InputError(None, "captures", expected="distinct folder names (each names its "
+                         "output subfolder)", found=f"{', '.join(clashes)} more than once")
+    jobs = [(capture, out_dir / name) for capture, name in zip(captures, names, strict=True)]
+    n_workers = workers or os.cpu_count() or 1
+    if n_workers == 1 or len(jobs) == 1:
+        return sum(_echo_outcome(c, *_run_reporting_errors(c, o, settings)) for c, o in jobs)
+    from dask.distributed import as_completed
+
+    from ..eval.runner import dask_client
+
+    failed = 0
+    with dask_client(workers=min(n_workers, len(jobs))) as client:
+        futures = {client.submit(_run_reporting_errors, c, o, settings, pure=False): c
+                   for c, o in jobs}
+        for future in as_completed(futures):
+            ok, lines = future.result()
+            failed += _echo_outcome(futures[future], ok, lines)
+    return failed
+
+
+def _run_reporting_errors(capture: Path, out_dir: Path, settings: RunSettings
+                          ) -> tuple[bool, list[str]]:
+    """:func:`run_capture` without progress; a failure becomes its one-line message
+    (bad input as the CLI words it; anything else with its type, so that one capture
+    that breaks the pipeline does not stop a batch)."""
+    from ..errors import InputError
+
+    try:
+        return True, run_capture(capture, out_dir, settings, progress=lambda message: None)
+    except InputError as exc:
+        return False, [f"error: {exc}"]
+    except OSError as exc:
+        return False, [f"error: {exc.filename or capture}: {exc.strerror or exc}"]
+    except Exception as exc:  # noqa: BLE001 - reported per capture, the batch goes on
+        return False, [f"error: {type(exc).__name__}: {exc}"]
+
+
+def _echo_outcome(capture: Path, ok: bool, lines: list[str]) -> int:
+    """Print one capture's lines (its error on stderr); 1 if it failed."""
+    for line in lines:
+        click.echo(f"{capture}: {line}", err=not ok)
+    return 0 if ok else 1
 
 
 def _check_object_ids(ids: tuple[int, ...] | None, capture) -> None:

@@ -15,13 +15,14 @@ import json
 import os
 import traceback
 from collections.abc import Callable, Sequence
+from contextlib import contextmanager
 from dataclasses import dataclass
 from pathlib import Path
 
 from ..io.atomic import atomic_write_json
 
 __all__ = ["SceneOutcome", "code_version", "scene_dependencies", "cache_key", "run_scenes",
-           "SCENE_ENTRY_MODULES", "DATA_FOLDERS", "WORKER_THREAD_ENV",
+           "dask_client", "SCENE_ENTRY_MODULES", "DATA_FOLDERS", "WORKER_THREAD_ENV",
            "DASK_MALLOC_OVERRIDES"]
 
 
@@ -243,8 +244,7 @@ def run_scenes(
     list of SceneOutcome
         In the order of ``specs``.
     """
-    import dask
-    from dask.distributed import Client, LocalCluster, as_completed
+    from dask.distributed import as_completed
     from tqdm import tqdm
 
     cache = Path(cache_dir)
@@ -263,16 +263,7 @@ def run_scenes(
     bar = tqdm(total=len(specs), initial=len(specs) - len(pending), desc="scenes",
                unit="scene", disable=not progress)
     if pending:
-        if scheduler:
-            client, cluster = Client(scheduler), None
-        else:
-            n = workers or os.cpu_count() or 1
-            # no dashboard (its web server costs start-up time and nobody watches it)
-            with dask.config.set(DASK_MALLOC_OVERRIDES):
-                cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True,
-                                       dashboard_address=None, env=WORKER_THREAD_ENV)
-            client = Client(cluster)
-        try:
+        with dask_client(workers=workers, scheduler=scheduler) as client:
             if warm_up_spec is not None:
                 client.run(evaluate, warm_up_spec)
             futures = {
@@ -288,12 +279,36 @@ def run_scenes(
                 outcomes[i] = SceneOutcome(specs[i], record["ok"], record["result"],
                                            record["error"], cached=False)
                 bar.update(1)
-        finally:
-            client.close()
-            if cluster is not None:
-                cluster.close()
     bar.close()
     return [o for o in outcomes if o is not None]
+
+
+@contextmanager
+def dask_client(*, workers: int | None = None, scheduler: str | None = None):
+    """A Dask ``Client``: on ``scheduler``, or on a local cluster of ``workers``
+    single-threaded processes (:data:`WORKER_THREAD_ENV`, default the CPU count),
+    closed (with the cluster) on exit.
+
+    The local cluster has no dashboard (its web server costs start-up time and nobody
+    watches it) and is started under :data:`DASK_MALLOC_OVERRIDES`.
+    """
+    import dask
+    from dask.distributed import Client, LocalCluster
+
+    if scheduler:
+        client, cluster = Client(scheduler), None
+    else:
+        with dask.config.set(DASK_MALLOC_OVERRIDES):
+            cluster = LocalCluster(n_workers=workers or os.cpu_count() or 1,
+                                   threads_per_worker=1, processes=True,
+                                   dashboard_address=None, env=WORKER_THREAD_ENV)
+        client = Client(cluster)
+    try:
+        yield client
+    finally:
+        client.close()
+        if cluster is not None:
+            cluster.close()
 
 
 def _read_record(path: Path) -> dict | None:
