@@ -248,3 +248,27 @@ def test_several_captures_on_dask_workers_give_the_same_results(several, tmp_pat
     for name in ("north", "south"):
         assert _without_timing(out / name / "result.json") == single
     assert capsys.readouterr().err == ""
+
+
+def test_frame_option_picks_the_processed_frame(bundle, several, tmp_path, capsys):
+    path, _ = bundle  # frames 0 and 1 hold the same cube, radar.frame is 1
+    _, single = several
+    doc = _result_of(path, tmp_path / "f0", "--objects", "1", "--frame", "0")
+    doc.pop("timing_s")
+    assert doc == single
+    import shutil
+
+    silent = tmp_path / "silent"  # frame 0 recorded nothing
+    shutil.copytree(path, silent)
+    cube = np.load(silent / "adc.npy")
+    cube[0] = 0
+    np.save(silent / "adc.npy", cube)
+    assert _result_of(silent, tmp_path / "s1", "--objects", "1")["objects"] == single["objects"]
+    (obj,) = _result_of(silent, tmp_path / "s0", "--objects", "1", "--frame", "0")["objects"]
+    assert obj["status"] != "ok"
+    capsys.readouterr()
+    assert main(["run", str(path), "--out", str(tmp_path / "f2"), "--frame", "2"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert err[-1] == (f"metamoran: error: {path}: --frame (expected 0..1 (the recorded "
+                       "frames), found 2)")
+    assert not (tmp_path / "f2").exists()

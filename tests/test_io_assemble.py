@@ -242,3 +242,12 @@ def test_a_missing_chip_file_is_named(rig, tmp_path, capsys):
     err = capsys.readouterr().err.strip()
     assert "slave2_0000_idx.bin: chip index file (expected present, found missing)" in err
     assert not (tmp_path / "cap").exists()
+
+
+def test_a_recording_given_as_a_capture_says_how_to_bundle_it(rig, capsys):
+    _, _, recording = rig
+    assert main(["radar", str(recording)]) == 2
+    err = capsys.readouterr().err.strip()
+    assert err == (f"metamoran: error: {recording / 'capture.json'}: capture manifest "
+                   "(expected capture.json, found missing (the folder is an mmWave Studio "
+                   "recording: 'metamoran bundle' makes a capture of it))")

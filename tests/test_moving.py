@@ -107,6 +107,22 @@ def test_noise_only_frames_give_no_detection():
         assert detect_moving(noise, CONFIG_320M, ARRAY) == []
 
 
+def test_frames_the_recorder_left_zero_give_no_detection_and_no_warning():
+    """A lost frame is left zero (a TDA2 card's incomplete first frame): nothing to
+    detect, and no 0 / 0 in the normalised powers, alone or beside a noise frame."""
+    import warnings
+
+    shape = (CONFIG_320M.n_loops, ARRAY.n_tx, ARRAY.n_rx, CONFIG_320M.n_samples)
+    zero = np.zeros(shape, np.complex64)
+    rng = np.random.default_rng(12)
+    noise = (rng.standard_normal(shape) + 1j * rng.standard_normal(shape)).astype(np.complex64)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        assert detect_moving(zero, CONFIG_320M, ARRAY) == []
+        assert detect_moving(np.stack([zero, noise]), CONFIG_320M, ARRAY) == []
+        assert detect_moving(np.stack([noise, zero]), CONFIG_320M, ARRAY) == []
+
+
 def test_bad_cube_shape_is_rejected():
     with pytest.raises(ValueError, match="radar cube shape"):
         detect_moving(np.zeros((2, 12, 16, 8), np.complex64), CONFIG_320M, ARRAY)

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import os
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
@@ -43,6 +44,8 @@ import click
               help="Consecutive frames, from radar.frame on, that the moving-object "
                    "detector integrates (more than 1 also finds slow movers, such as "
                    "walkers, too weak for one frame; the capture must hold them).")
+@click.option("--frame", "frame_index", default=None, type=click.IntRange(min=0),
+              help="0-based frame to process [default: capture.json radar.frame].")
 @click.option("--no-figures", is_flag=True, help="Write result.json only.")
 @click.option("--workers", default=None, type=click.IntRange(min=1),
               help="With several captures: worker processes of a local Dask cluster "
@@ -50,8 +53,8 @@ import click
 def command(captures: tuple[Path, ...], out_dir: Path, object_ids: str | None,
             coherent: bool, no_clutter: bool, no_weak_bounds: bool,
             weak_bounds_path: Path | None, segmenter_dir: Path | None,
-            depth_dir: Path | None, radar_only: bool, moving_frames: int, no_figures: bool,
-            workers: int | None) -> None:
+            depth_dir: Path | None, radar_only: bool, moving_frames: int,
+            frame_index: int | None, no_figures: bool, workers: int | None) -> None:
     """Range and image the objects of interest of each CAPTURE; write OUT/result.json.
 
     Progress goes to stderr; the result follows CAPTURE_FORMAT.md ("Result file").
@@ -72,7 +75,7 @@ def command(captures: tuple[Path, ...], out_dir: Path, object_ids: str | None,
         object_ids=ids, coherent=coherent, cancel_clutter=not no_clutter,
         use_weak_bounds=not no_weak_bounds, weak_bounds_path=weak_bounds_path,
         segmenter_dir=segmenter_dir, depth_dir=depth_dir, radar_only=radar_only,
-        moving_frames=moving_frames, figures=not no_figures)
+        moving_frames=moving_frames, frame_index=frame_index, figures=not no_figures)
     check_output_directory(out_dir)  # before the work, not after it
     if len(captures) == 1:
         for line in run_capture(captures[0], out_dir, settings, progress=_progress):
@@ -101,6 +104,7 @@ class RunSettings:
     depth_dir: Path | None = None
     radar_only: bool = False
     moving_frames: int = 1
+    frame_index: int | None = None
     figures: bool = True
 
 
@@ -120,7 +124,7 @@ def run_capture(capture: Path, out_dir: Path, settings: RunSettings, *,
     from ..fusion.weak import load_bounds
     from ..io.atomic import atomic_files_into
 
-    loaded = _load_without_bad_truth(capture, progress)
+    loaded = _load(capture, settings, progress)
     loaded.require_frames(settings.moving_frames)
     if (loaded.segmentation is None and settings.segmenter_dir is not None
             and loaded.image is not None):
@@ -129,7 +133,7 @@ def run_capture(capture: Path, out_dir: Path, settings: RunSettings, *,
 
         progress("segmenting the camera image")
         segment_capture(capture, load_segmenter(settings.segmenter_dir))
-        loaded = _load_without_bad_truth(capture, progress)
+        loaded = _load(capture, settings, progress)
     if (loaded.mono_depth_m is None and settings.depth_dir is not None
             and loaded.image is not None):
         from ..vision.capture import estimate_capture_depth
@@ -137,7 +141,7 @@ def run_capture(capture: Path, out_dir: Path, settings: RunSettings, *,
 
         progress("estimating monocular depth")
         estimate_capture_depth(capture, load_depth_estimator(settings.depth_dir))
-        loaded = _load_without_bad_truth(capture, progress)
+        loaded = _load(capture, settings, progress)
     _check_object_ids(settings.object_ids, loaded)
     options = PipelineOptions(
         object_ids=settings.object_ids, coherent=settings.coherent,
@@ -235,6 +239,20 @@ def _check_object_ids(ids: tuple[int, ...] | None, capture) -> None:
         raise InputError(None, "--objects", expected=f"instance ids of the segmentation "
                          f"({', '.join(map(str, known)) or 'none'})",
                          found=", ".join(map(str, unknown)))
+
+
+def _load(capture: Path, settings: RunSettings, progress):
+    """The capture (:func:`_load_without_bad_truth`), with ``settings.frame_index`` as
+    its processed frame when given."""
+    from ..errors import InputError
+
+    loaded = _load_without_bad_truth(capture, progress)
+    if settings.frame_index is None:
+        return loaded
+    if settings.frame_index >= loaded.frames.n_frames:
+        raise InputError(loaded.root, "--frame", expected=f"0..{loaded.frames.n_frames - 1} "
+                         "(the recorded frames)", found=settings.frame_index)
+    return dataclasses.replace(loaded, frame_index=settings.frame_index)
 
 
 def _load_without_bad_truth(capture: Path, progress):

@@ -502,8 +502,11 @@ def load_capture(path: str | PathLike, *, truth: bool = True) -> Capture:
     path = Path(path)
     manifest = path / "capture.json" if path.is_dir() else path
     if not manifest.is_file():
+        recording = path.is_dir() and any(path.glob("*.mmwave.json"))
         raise InputError(manifest, "capture manifest", expected="capture.json",
-                         found="missing")
+                         found="missing (the folder is an mmWave Studio recording: "
+                         "'metamoran bundle' makes a capture of it)" if recording
+                         else "missing")
     root = manifest.parent
     doc = read_json_document(manifest, "capture")
     config, array, frames = _radar(root, manifest, doc["radar"])

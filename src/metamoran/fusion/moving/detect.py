@@ -258,7 +258,10 @@ def _normalised_powers(cube: np.ndarray, config: RadarConfig, array: AntennaArra
     spectrum = _moving_spectrum(cube, range_window=range_window, doppler_window=doppler_window)
     powers = _beam_powers(spectrum, config, array, fft_order=True)  # (doppler, range, beam)
     beam_noise = _beam_noise_power(powers, len(config.tx_order))  # noise of one hypothesis
-    powers /= beam_noise[None, :, None].astype(np.float32)
+    # a range bin whose moving rows are all exactly zero (a frame the recorder lost, left
+    # zero) holds nothing to detect: its powers become 0, not 0 / 0
+    divisor = np.where(beam_noise > 0, beam_noise, np.inf).astype(np.float32)
+    powers /= divisor[None, :, None]
     return spectrum, powers, beam_noise
 
 
