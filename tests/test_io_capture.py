@@ -302,6 +302,22 @@ def test_adc_npy_wrong_shape(tmp_path):
         load_capture(out)
 
 
+def test_adc_npy_frame_with_nan_or_inf_samples_is_refused_when_read(tmp_path):
+    frames = np.ones((3, 2, 12, 16, 16), dtype=np.complex64)
+    out = write_capture_bundle(tmp_path / "cap", config=CONFIG, frames=frames,
+                               adc_npy=True, frame_index=0)
+    frames[1, 0, 3, 2, 5] = np.nan
+    frames[1, 1, 0, 0, 0] = complex(0.0, np.inf)
+    with pytest.raises(ValueError, match="frames must be finite"):
+        write_capture_bundle(tmp_path / "other", config=CONFIG, frames=frames, adc_npy=True)
+    np.save(out / "adc.npy", frames)  # frames 0 and 2 are all ones: any TX order
+    capture = load_capture(out)  # memory-mapped: frames are checked as they are read
+    np.testing.assert_array_equal(capture.frames.frame(2), frames[2])
+    with pytest.raises(InputError, match=r"adc\.npy: samples of frame 1 \(expected finite "
+                                         r"complex values, found 2 NaN or infinite\)"):
+        capture.frames.frame(1)
+
+
 def test_missing_manifest(tmp_path):
     with pytest.raises(InputError, match=r"capture\.json: capture manifest"):
         load_capture(tmp_path)

@@ -163,6 +163,8 @@ def _adc_cube_in_slot_order(frames: np.ndarray, config: RadarConfig,
     if sorted(config.tx_order) != list(range(array.n_tx)):
         raise ValueError(f"tx_order must use each of TX 0..{array.n_tx - 1} once, "
                          f"got {config.tx_order}")
+    if not np.all(np.isfinite(cube)):
+        raise ValueError("frames must be finite (the reader refuses NaN or infinite samples)")
     # slot k holds TX tx_order[k] (CAPTURE_FORMAT.md: adc.npy TX axis in chirp-slot order)
     return np.ascontiguousarray(cube[:, :, list(config.tx_order)], dtype=np.complex64)
 

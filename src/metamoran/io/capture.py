@@ -117,7 +117,9 @@ class NpyFrames:
 
     The file holds complex64 (frames, loops, chirp slot, rx, samples); ``frame(i)``
     returns (loops, tx, rx, samples) in TX-id order: TX ``t`` is slot
-    ``slot_of_tx[t]`` where ``tx_order[slot] = t``.
+    ``slot_of_tx[t]`` where ``tx_order[slot] = t``. A frame is checked when it is read
+    (the file stays memory-mapped): a NaN or infinite sample, which no ADC produces and
+    which would spread through every FFT into wrong depths, is an :class:`InputError`.
     """
 
     def __init__(self, path: Path, data: np.ndarray, config: RadarConfig) -> None:
@@ -137,7 +139,12 @@ class NpyFrames:
         if not 0 <= index < self.n_frames:
             raise InputError(self.path, "frame index", expected=f"0..{self.n_frames - 1}",
                              found=int(index))
-        return np.ascontiguousarray(self._data[index][:, self._slot_of_tx])
+        frame = np.ascontiguousarray(self._data[index][:, self._slot_of_tx])
+        bad = frame.size - int(np.count_nonzero(np.isfinite(frame)))
+        if bad:
+            raise InputError(self.path, f"samples of frame {index}",
+                             expected="finite complex values", found=f"{bad} NaN or infinite")
+        return frame
 
     def __len__(self) -> int:
         return self.n_frames
