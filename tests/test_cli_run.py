@@ -243,11 +243,15 @@ def test_captures_with_one_folder_name_are_refused_before_any_work(bundle, tmp_p
 def test_several_captures_on_dask_workers_give_the_same_results(several, tmp_path, capsys):
     root, single = several
     out = tmp_path / "out"
-    assert main(["run", str(root / "north"), str(root / "south"), "--out", str(out),
-                 "--no-figures", "--objects", "1", "--workers", "2"]) == 0
+    captures = [str(root / name) for name in ("north", "broken", "south")]
+    assert main(["run", *captures, "--out", str(out), "--no-figures", "--objects", "1",
+                 "--workers", "2"]) == 2
+    assert sorted(p.name for p in out.iterdir()) == ["north", "south"]
     for name in ("north", "south"):
         assert _without_timing(out / name / "result.json") == single
-    assert capsys.readouterr().err == ""
+    err = capsys.readouterr().err.strip().splitlines()
+    assert [line.split(": error: ")[0] for line in err[:-1]] == [str(root / "broken")]
+    assert err[-1] == "metamoran run: 1 of 3 captures failed"
 
 
 def test_frame_option_picks_the_processed_frame(bundle, several, tmp_path, capsys):
@@ -272,3 +276,26 @@ def test_frame_option_picks_the_processed_frame(bundle, several, tmp_path, capsy
     assert err[-1] == (f"metamoran: error: {path}: --frame (expected 0..1 (the recorded "
                        "frames), found 2)")
     assert not (tmp_path / "f2").exists()
+
+
+def test_a_capture_that_breaks_the_pipeline_does_not_stop_the_batch(several, tmp_path,
+                                                                     capsys, monkeypatch):
+    import metamoran.fusion.pipeline as pipeline
+
+    root, single = several
+    real = pipeline.run_pipeline
+
+    def breaks_on_north(capture, **kwargs):
+        if capture.root.name == "north":
+            raise RuntimeError("boom")
+        return real(capture, **kwargs)
+
+    monkeypatch.setattr(pipeline, "run_pipeline", breaks_on_north)
+    out = tmp_path / "out"
+    assert main(["run", str(root / "north"), str(root / "south"), "--out", str(out),
+                 "--no-figures", "--objects", "1", "--workers", "1"]) == 2
+    assert _without_timing(out / "south" / "result.json") == single
+    assert not (out / "north").exists()
+    err = capsys.readouterr().err.strip().splitlines()
+    assert err == [f"{root / 'north'}: error: RuntimeError: boom",
+                   "metamoran run: 1 of 2 captures failed"]
