@@ -251,3 +251,21 @@ def test_a_recording_given_as_a_capture_says_how_to_bundle_it(rig, capsys):
     assert err == (f"metamoran: error: {recording / 'capture.json'}: capture manifest "
                    "(expected capture.json, found missing (the folder is an mmWave Studio "
                    "recording: 'metamoran bundle' makes a capture of it))")
+
+
+def test_a_configuration_kept_outside_the_recording(rig, tmp_path):
+    _, original, recording = rig
+    chips = tmp_path / "chips"
+    chips.mkdir()
+    for source in mmwcas_files(recording, with_config=False):
+        shutil.copyfile(source, chips / source.name)
+    (config,) = [p for p in mmwcas_files(recording) if p.name.endswith(".mmwave.json")]
+    kept = tmp_path / "session.json"
+    shutil.copyfile(config, kept)
+    with pytest.raises(InputError, match=r"exactly one \*\.mmwave\.json"):
+        assemble_capture(tmp_path / "cap", radar_dir=chips)
+    out = assemble_capture(tmp_path / "cap", radar_dir=chips, mmwave_json=kept)
+    assert (out / "radar" / "session.mmwave.json").read_bytes() == config.read_bytes()
+    new, old = load_capture(out), load_capture(original)
+    assert new.config == old.config
+    np.testing.assert_array_equal(new.frames.frame(2), old.frames.frame(2))

@@ -14,6 +14,9 @@ _FILE = click.Path(exists=True, dir_okay=False, path_type=Path)
 @click.option("--out", "out_dir", required=True, type=click.Path(path_type=Path),
               help="Capture folder to create (absent or empty); written under a "
                    "temporary name and renamed in once it loads back.")
+@click.option("--mmwave-json", "mmwave_json", type=_FILE,
+              help="The recording's *.mmwave.json, when it is not (or not alone) in "
+                   "RADAR_DIR; copied into the bundle instead.")
 @click.option("--frame", "frame_index", default=1, show_default=True,
               type=click.IntRange(min=0),
               help="0-based frame to process (radar.frame; the TDA2 card's first frame "
@@ -33,11 +36,11 @@ _FILE = click.Path(exists=True, dir_okay=False, path_type=Path)
 @click.option("--truth", type=_FILE, help="truth.json to include (for metamoran eval).")
 @click.option("--link", is_flag=True,
               help="Hard-link the radar files instead of copying them (same file system).")
-def command(radar_dir: Path, out_dir: Path, frame_index: int, camera_json: Path | None,
-            image_path: Path | None, extrinsics_json: Path | None,
-            calibration_json: Path | None, segmentation: Path | None,
-            mono_depth: Path | None, lidar: Path | None, truth: Path | None,
-            link: bool) -> None:
+def command(radar_dir: Path, out_dir: Path, mmwave_json: Path | None, frame_index: int,
+            camera_json: Path | None, image_path: Path | None,
+            extrinsics_json: Path | None, calibration_json: Path | None,
+            segmentation: Path | None, mono_depth: Path | None, lidar: Path | None,
+            truth: Path | None, link: bool) -> None:
     """Make a capture bundle (CAPTURE_FORMAT.md) from an mmWave Studio MMWCAS folder.
 
     RADAR_DIR is the folder mmWave Studio recorded into (chip data and index files and
@@ -54,7 +57,8 @@ def command(radar_dir: Path, out_dir: Path, frame_index: int, camera_json: Path 
     camera = None if camera_json is None else read_camera_json(camera_json).camera_model
     extrinsics = None if extrinsics_json is None else read_extrinsics_json(extrinsics_json)
     final = assemble_capture(
-        out_dir, radar_dir=radar_dir, frame_index=frame_index, camera=camera,
+        out_dir, radar_dir=radar_dir, mmwave_json=mmwave_json, frame_index=frame_index,
+        camera=camera,
         image=image_path, extrinsics=extrinsics, radar_calibration=calibration_json,
         segmentation=segmentation, mono_depth=mono_depth, lidar=lidar, truth=truth,
         link=link,

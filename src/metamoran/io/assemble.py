@@ -27,6 +27,7 @@ from PIL import Image
 
 from ..errors import InputError
 from ..radar.array import mmwcas_array
+from ..radar.config import read_mmwave_json
 from ..types import CameraModel, Extrinsics
 from .atomic import atomic_directory, atomic_write_json, check_output_directory
 from .bundle import FILE_NAMES, capture_json_dict
@@ -52,6 +53,7 @@ def assemble_capture(
     out_dir: str | PathLike,
     *,
     radar_dir: str | PathLike,
+    mmwave_json: str | PathLike | None = None,
     frame_index: int = 1,
     camera: CameraModel | None = None,
     image: str | PathLike | None = None,
@@ -73,6 +75,9 @@ def assemble_capture(
     radar_dir : path-like
         The mmWave Studio capture folder (chip data and index files and one
         ``*.mmwave.json``); its capture files are copied, unchanged, into ``radar/``.
+    mmwave_json : path-like, optional
+        The recording's ``*.mmwave.json`` when it is kept outside ``radar_dir`` (or the
+        folder holds several): copied into ``radar/`` instead of the folder's own.
     frame_index : int
         ``radar.frame``, the 0-based frame the pipeline processes (default 1: the first
         frame a TDA2 card records is often bad); it must exist.
@@ -114,7 +119,12 @@ def assemble_capture(
     loaded back from its temporary folder before it is renamed into place.
     """
     radar_dir = Path(radar_dir)
-    frames = open_mmwcas(radar_dir)
+    if mmwave_json is None:
+        frames = open_mmwcas(radar_dir)
+    else:
+        mmwave_json = Path(mmwave_json)
+        frames = open_mmwcas(radar_dir, config=read_mmwave_json(mmwave_json),
+                             config_source=mmwave_json)
     if not 0 <= frame_index < frames.n_frames:
         raise InputError(radar_dir, "frame to process", expected=f"0..{frames.n_frames - 1} "
                          "(the recorded frames)", found=frame_index)
@@ -135,7 +145,8 @@ def assemble_capture(
     )
     validate_json(manifest, "capture", path=final / "capture.json")
     with atomic_directory(final) as tmp:
-        _place_radar_files(radar_dir, tmp / FILE_NAMES["radar"], link=link)
+        _place_radar_files(radar_dir, tmp / FILE_NAMES["radar"], mmwave_json=mmwave_json,
+                           link=link)
         if image is not None:
             _place_image(Path(image), tmp / FILE_NAMES["image"], convert=convert_image)
         for key, source in copies.items():
@@ -200,9 +211,15 @@ def _empty_output(out_dir: str | PathLike, radar_dir: Path) -> Path:
     return final
 
 
-def _place_radar_files(radar_dir: Path, target: Path, *, link: bool) -> None:
+def _place_radar_files(radar_dir: Path, target: Path, *, mmwave_json: Path | None,
+                       link: bool) -> None:
     target.mkdir()
-    for source in mmwcas_files(radar_dir):
+    sources = mmwcas_files(radar_dir, with_config=mmwave_json is None)
+    if mmwave_json is not None:  # readers look for *.mmwave.json in the folder
+        name = mmwave_json.name
+        name = name if name.endswith(".mmwave.json") else f"{mmwave_json.stem}.mmwave.json"
+        shutil.copyfile(mmwave_json, target / name)
+    for source in sources:
         destination = target / source.name
         if not link:
             shutil.copyfile(source, destination)

@@ -196,30 +196,33 @@ def open_mmwcas(
     return MmwcasFrames(directory, config, files, np.concatenate(timestamps))
 
 
-def mmwcas_files(directory: str | PathLike) -> tuple[Path, ...]:
+def mmwcas_files(directory: str | PathLike, *, with_config: bool = True) -> tuple[Path, ...]:
     """The files an MMWCAS capture folder consists of.
 
     Parameters
     ----------
     directory : path-like
         The folder mmWave Studio recorded into.
+    with_config : bool
+        Include the folder's ``*.mmwave.json`` (False: the chip files only, for a
+        recording whose configuration is kept elsewhere).
 
     Returns
     -------
     tuple of Path
-        Its ``*.mmwave.json``, then the data and index file of each chip
-        (``master_0000_data.bin``, ``master_0000_idx.bin``, ``slave1_0000_data.bin``, ...)
-        of every rollover file in order. Other files in the folder (logs, scripts) are
-        not part of the capture.
+        Its ``*.mmwave.json`` (with ``with_config``), then the data and index file of
+        each chip (``master_0000_data.bin``, ``master_0000_idx.bin``,
+        ``slave1_0000_data.bin``, ...) of every rollover file in order. Other files in
+        the folder (logs, scripts) are not part of the capture.
 
     Raises
     ------
     InputError
-        Not a folder; not exactly one ``*.mmwave.json``; a chip file missing (as
-        :func:`open_mmwcas`, which also checks the files' contents).
+        Not a folder; not exactly one ``*.mmwave.json`` (with ``with_config``); a chip
+        file missing (as :func:`open_mmwcas`, which also checks the files' contents).
     """
     directory = _capture_folder(directory)
-    files = [_find_mmwave_json(directory)]
+    files = [_find_mmwave_json(directory)] if with_config else []
     for file_index in _file_indices(directory):
         for chip_name in CHIP_NAMES:
             files += [directory / f"{chip_name}_{file_index:04d}_{kind}.bin"
