@@ -437,3 +437,22 @@ def test_correction_table_equals_direct_formula_for_any_sample_count(mismatch):
     direct = np.exp(-2j * np.pi * delta[..., None] * np.arange(250) / (5 * 256))
     direct *= (calibration.peak_value[ref] / calibration.peak_value)[..., None]
     np.testing.assert_allclose(table, direct, rtol=1e-6, atol=1e-6 * np.abs(direct).max())
+
+
+def test_channels_off_the_reflector_in_metres_of_range():
+    from metamoran.radar.calibration import CHANNEL_PEAK_OFFSET_M, channels_off_the_reflector
+    from metamoran.types import RadarCalibration
+
+    bins = np.full((12, 16), 300)
+    bins[4, 7] = 300 + 9  # 9 bins of 1.19 cm (8 Msps, 79 MHz/us, 5 x 256): 0.107 m
+    bins[2, 3] = 300 - 8  # 0.095 m: within
+    calibration = RadarCalibration(
+        slope_hz_per_s=7.9e13, sample_rate_hz=8e6, target_range_m=5.0, interp=5,
+        reference=(11, 0), range_bin=bins, peak_value=np.ones((12, 16), complex),
+        n_samples=256)
+    off = channels_off_the_reflector(calibration)
+    assert CHANNEL_PEAK_OFFSET_M == 0.10 and off.shape == (12, 16)
+    assert np.argwhere(off).tolist() == [[4, 7]]
+    assert channels_off_the_reflector(calibration, max_offset_m=0.09).sum() == 2
+    unknown = RadarCalibration(**{**calibration.__dict__, "n_samples": None})
+    assert channels_off_the_reflector(unknown) is None

@@ -40,11 +40,23 @@ def test_radar_from_ti_mat(shared_data_dir, tmp_path, capsys):
     mat = shared_data_dir / "ti-cascade-calibration" / "ti_calibrateResults_high.mat"
     out = tmp_path / "radar_calibration.json"
     assert main(["calibrate", "radar", str(mat), "--out", str(out)]) == 0
-    assert "reference TX12/RX1" in capsys.readouterr().out
+    captured = capsys.readouterr()
+    assert "reference TX12/RX1" in captured.out
+    # TI's own MIMO example file: most channels peaked away from the reflector
+    assert captured.err.startswith("metamoran calibrate radar: warning: 117 of 192 channels "
+                                   "peak more than 0.10 m from the reference (TX1/RX2, ")
     doc = json.loads(out.read_text())
     validate_json(doc, "radar_calibration", path=out)  # the I/O schema agrees
     ti = scipy.io.loadmat(mat, squeeze_me=True, struct_as_record=False)["calibResult"]
     np.testing.assert_array_equal(np.array(doc["range_bin"]), ti.RangeMat.astype(int) - 1)
+
+
+def test_radar_from_ti_txbf_mat_has_every_channel_on_the_reflector(shared_data_dir, tmp_path,
+                                                                    capsys):
+    mat = shared_data_dir / "ti-cascade-calibration" / "ti_txbf_calibrateResults_high.mat"
+    assert main(["calibrate", "radar", str(mat), "--out", str(tmp_path / "c.json")]) == 0
+    captured = capsys.readouterr()
+    assert "bin offsets -1..0" in captured.out and captured.err == ""
 
 
 @pytest.fixture(scope="module")
@@ -67,6 +79,7 @@ def test_radar_from_capture(reflector_capture, tmp_path, capsys):
     root, frames = reflector_capture
     out = tmp_path / "cal.json"
     assert main(["calibrate", "radar", str(root), "--out", str(out), "--frame", "0"]) == 0
+    assert capsys.readouterr().err == ""  # delays of +-3 zero-padded bins: no warning
     calibration = read_radar_calibration(out)
     expected = estimate_calibration(frames[0].astype(np.complex64), CAL_CONFIG)
     np.testing.assert_array_equal(calibration.range_bin, expected.range_bin)

@@ -72,6 +72,22 @@ def command(
                          found="other file")
     write_radar_calibration(out_path, calibration)
     click.echo(_summary(calibration, out_path))
+    _warn_channels_off_the_reflector(calibration)
+
+
+def _warn_channels_off_the_reflector(calibration) -> None:
+    """A warning on stderr naming how many channels peaked away from the reflector."""
+    from ..radar.calibration import CHANNEL_PEAK_OFFSET_M, channels_off_the_reflector
+
+    off = channels_off_the_reflector(calibration)
+    if off is None or not off.any():
+        return
+    worst = [f"TX{t + 1}/RX{r + 1}" for t, r in np.argwhere(off)[:3]]
+    click.echo(
+        f"metamoran calibrate radar: warning: {int(off.sum())} of {off.size} channels peak "
+        f"more than {CHANNEL_PEAK_OFFSET_M:.2f} m from the reference ({', '.join(worst)}"
+        f"{', ...' if off.sum() > 3 else ''}): they did not see the reflector as their "
+        "strongest return; record again (docs/calibration.md)", err=True)
 
 
 def _summary(calibration, out_path: Path) -> str:
