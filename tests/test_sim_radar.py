@@ -209,7 +209,7 @@ def test_occlusion_attenuates_not_deletes():
 
 def test_ti_calibration_removes_the_simulated_channel_mismatch():
     """Mismatch as the cascade has it, removed by TI's corner-reflector procedure
-    (radar/calibration.py): the beamformed peak of a second target comes back."""
+    (radar/calibration/): the beamformed peak of a second target comes back."""
     from metamoran.radar.calibration import apply_calibration, estimate_calibration
     from metamoran.sim.scatterers import lobe_scatterers
 

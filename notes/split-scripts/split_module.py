@@ -1,13 +1,14 @@
 """Split a module into a package of the same name, every top-level definition moved
 verbatim (with the attribute docstring that follows a constant), as session 14 did for
-seven modules (``*_map.json`` and ``*_headers/`` beside this file):
+seven modules and session 15 for ``radar/calibration.py`` (``*_map.json`` and
+``*_headers/`` beside this file):
 
     python notes/split-scripts/split_module.py OLD.py NEW_PACKAGE_DIR HEADERS_DIR MAP.json
     ruff check --fix --select F401,I NEW_PACKAGE_DIR
     python notes/split-scripts/split_check.py OLD.py NEW_PACKAGE_DIR
 
 OLD.py is the module as it was (``git show 8f86f3c:src/metamoran/sim/objects.py``; the
-other six likewise). MAP.json maps each new module to the names it holds; HEADERS_DIR holds ``<module>.txt``
+other six likewise; ``git show 1e65b9d:src/metamoran/radar/calibration.py``). MAP.json maps each new module to the names it holds; HEADERS_DIR holds ``<module>.txt``
 (its docstring) and ``__init__.txt``. Each module gets the old import block (relative
 imports one level deeper, only the names it uses) and imports of the names it uses from
 its siblings; ``__init__`` re-exports the old ``__all__`` (other importers name the new
