@@ -269,3 +269,24 @@ def test_a_configuration_kept_outside_the_recording(rig, tmp_path):
     new, old = load_capture(out), load_capture(original)
     assert new.config == old.config
     np.testing.assert_array_equal(new.frames.frame(2), old.frames.frame(2))
+
+
+def test_a_calibration_whose_channels_missed_the_reflector_is_bundled_with_a_warning(
+        rig, tmp_path, capsys):
+    from metamoran.io.radar_calibration import write_radar_calibration
+
+    _, _, recording = rig
+    bins = np.full((12, 16), 300)
+    bins[0, 5] = 350  # 50 bins of 1.19 cm: 0.59 m from the reference's peak
+    path = write_radar_calibration(tmp_path / "cal.json", RadarCalibration(
+        slope_hz_per_s=CONFIG.slope_hz_per_s, sample_rate_hz=CONFIG.sample_rate_hz,
+        target_range_m=5.0, interp=5, reference=(11, 0), range_bin=bins,
+        peak_value=np.ones((12, 16), complex), n_samples=256))
+    out = tmp_path / "cap"
+    assert main(["bundle", str(recording), "--out", str(out),
+                 "--radar-calibration", str(path)]) == 0
+    assert load_capture(out).calibration is not None
+    assert capsys.readouterr().err == (
+        f"metamoran bundle: warning: {path}: 1 of 192 channels peak more than 0.10 m from "
+        "the reference (TX1/RX6): they did not see the reflector as their strongest "
+        "return; record again (docs/calibration.md)\n")

@@ -64,6 +64,11 @@ def command(radar_dir: Path, out_dir: Path, mmwave_json: Path | None, frame_inde
         link=link,
     )
     capture = load_capture(final)
+    if capture.calibration is not None:
+        from .calibrate_radar import warn_channels_off_the_reflector
+
+        warn_channels_off_the_reflector(capture.calibration, command="bundle",
+                                        source=str(calibration_json))
     parts = [name for name, present in (
         ("image", capture.image is not None), ("camera", capture.camera is not None),
         ("extrinsics", capture.extrinsics is not None),

@@ -72,11 +72,13 @@ def command(
                          found="other file")
     write_radar_calibration(out_path, calibration)
     click.echo(_summary(calibration, out_path))
-    _warn_channels_off_the_reflector(calibration)
+    warn_channels_off_the_reflector(calibration, command="calibrate radar")
 
 
-def _warn_channels_off_the_reflector(calibration) -> None:
-    """A warning on stderr naming how many channels peaked away from the reflector."""
+def warn_channels_off_the_reflector(calibration, *, command: str, source: str = "") -> None:
+    """A warning on stderr naming how many channels of ``calibration`` peaked away from
+    the reflector (:func:`metamoran.radar.calibration.channels_off_the_reflector`);
+    ``source`` names the file when the command did not make it."""
     from ..radar.calibration import CHANNEL_PEAK_OFFSET_M, channels_off_the_reflector
 
     off = channels_off_the_reflector(calibration)
@@ -84,10 +86,11 @@ def _warn_channels_off_the_reflector(calibration) -> None:
         return
     worst = [f"TX{t + 1}/RX{r + 1}" for t, r in np.argwhere(off)[:3]]
     click.echo(
-        f"metamoran calibrate radar: warning: {int(off.sum())} of {off.size} channels peak "
-        f"more than {CHANNEL_PEAK_OFFSET_M:.2f} m from the reference ({', '.join(worst)}"
-        f"{', ...' if off.sum() > 3 else ''}): they did not see the reflector as their "
-        "strongest return; record again (docs/calibration.md)", err=True)
+        f"metamoran {command}: warning: {source + ': ' if source else ''}{int(off.sum())} "
+        f"of {off.size} channels peak more than {CHANNEL_PEAK_OFFSET_M:.2f} m from the "
+        f"reference ({', '.join(worst)}{', ...' if off.sum() > 3 else ''}): they did not "
+        "see the reflector as their strongest return; record again (docs/calibration.md)",
+        err=True)
 
 
 def _summary(calibration, out_path: Path) -> str:

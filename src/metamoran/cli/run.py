@@ -126,6 +126,11 @@ def run_capture(capture: Path, out_dir: Path, settings: RunSettings, *,
 
     loaded = _load(capture, settings, progress)
     loaded.require_frames(settings.moving_frames)
+    if loaded.calibration is not None:
+        from .calibrate_radar import warn_channels_off_the_reflector
+
+        warn_channels_off_the_reflector(loaded.calibration, command="run",
+                                        source=str(capture))
     if (loaded.segmentation is None and settings.segmenter_dir is not None
             and loaded.image is not None):
         from ..vision.capture import segment_capture
