@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import os
 
 import numpy as np
 import pytest
@@ -299,3 +300,62 @@ def test_a_capture_that_breaks_the_pipeline_does_not_stop_the_batch(several, tmp
     err = capsys.readouterr().err.strip().splitlines()
     assert err == [f"{root / 'north'}: error: RuntimeError: boom",
                    "metamoran run: 1 of 2 captures failed"]
+
+
+def _identity(path):
+    stat = path.stat()
+    return stat.st_ino, stat.st_mtime_ns
+
+
+def test_resume_skips_what_is_up_to_date_and_reruns_what_changed(bundle, tmp_path, capsys):
+    import shutil
+
+    path, _ = bundle
+    capture = tmp_path / "cap"
+    shutil.copytree(path, capture)
+    out = tmp_path / "out"
+    args = ["run", str(capture), "--out", str(out), "--no-figures", "--objects", "1"]
+    assert main(args) == 0
+    record = json.loads((out / "run.json").read_text())
+    assert record["format"] == "metamoran.run_record" and "resume" not in record["options"]
+    assert record["options"]["object_ids"] == [1] and record["n_files"] >= 4
+    written = _identity(out / "result.json")
+    capsys.readouterr()
+
+    assert main([*args, "--resume"]) == 0  # nothing changed: nothing rewritten
+    assert capsys.readouterr().out == f"{out / 'result.json'} (up to date: --resume)\n"
+    assert _identity(out / "result.json") == written
+
+    assert main(args) == 0  # without --resume the run is redone
+    assert _identity(out / "result.json") != written
+    written = _identity(out / "result.json")
+    assert main([*args, "--frame", "0", "--resume"]) == 0  # another option
+    assert _identity(out / "result.json") != written
+    assert main([*args, "--frame", "0", "--resume"]) == 0
+    written = _identity(out / "result.json")
+    assert main([*args, "--frame", "0", "--resume"]) == 0
+    assert _identity(out / "result.json") == written
+    capsys.readouterr()
+    stat = (capture / "capture.json").stat()  # a capture file touched
+    os.utime(capture / "capture.json", ns=(stat.st_atime_ns, stat.st_mtime_ns + 10**9))
+    assert main([*args, "--frame", "0", "--resume"]) == 0
+    assert _identity(out / "result.json") != written
+    assert "up to date" not in capsys.readouterr().out
+
+
+def test_resume_in_a_batch_runs_only_the_captures_not_done(several, tmp_path, capsys):
+    root, single = several
+    out = tmp_path / "out"
+    args = ["run", str(root / "north"), str(root / "south"), "--out", str(out),
+            "--no-figures", "--objects", "1", "--workers", "1", "--resume"]
+    assert main(args) == 0
+    north = _identity(out / "north" / "result.json")
+    (out / "south" / "run.json").unlink()  # as if south had been cut off
+    capsys.readouterr()
+    assert main(args) == 0
+    lines = capsys.readouterr().out.splitlines()
+    assert lines[0] == f"{root / 'north'}: {out / 'north' / 'result.json'} (up to date: --resume)"
+    assert lines[1].startswith(f"{root / 'south'}: 1 person: ok")
+    assert _identity(out / "north" / "result.json") == north
+    assert _without_timing(out / "south" / "result.json") == single
+    assert (out / "south" / "run.json").is_file()

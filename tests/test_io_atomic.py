@@ -99,6 +99,20 @@ def test_atomic_files_into_keeps_other_files_and_drops_stale_owned_ones(tmp_path
     assert [p.name for p in tmp_path.iterdir()] == ["out"]  # no temporary folder left
 
 
+def test_atomic_files_into_renames_last_names_last_in_their_order(tmp_path, monkeypatch):
+    import metamoran.io.atomic as atomic
+
+    renamed = []
+    real = atomic.os.replace
+    monkeypatch.setattr(atomic.os, "replace",
+                        lambda src, dst: (renamed.append(Path(dst).name), real(src, dst)))
+    with atomic.atomic_files_into(tmp_path / "out", last_names=("result.json", "a.json")) \
+            as tmp:
+        for name in ("a.json", "result.json", "z.png", "b.png"):
+            (tmp / name).write_text(name)
+    assert renamed == ["b.png", "z.png", "result.json", "a.json"]
+
+
 def test_atomic_files_into_exception_leaves_the_folder_as_it_was(tmp_path):
     from metamoran.io.atomic import atomic_files_into
 

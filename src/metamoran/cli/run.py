@@ -47,6 +47,11 @@ import click
 @click.option("--frame", "frame_index", default=None, type=click.IntRange(min=0),
               help="0-based frame to process [default: capture.json radar.frame].")
 @click.option("--no-figures", is_flag=True, help="Write result.json only.")
+@click.option("--resume", is_flag=True,
+              help="Skip a capture whose output folder already holds the result of a run "
+                   "on the same capture files (size and modification time), options and "
+                   "code (its run.json says so): an interrupted or repeated batch goes on "
+                   "where it stopped.")
 @click.option("--workers", default=None, type=click.IntRange(min=1),
               help="With several captures: worker processes of a local Dask cluster "
                    "[default: CPU count; 1 runs them one after another here].")
@@ -54,12 +59,14 @@ def command(captures: tuple[Path, ...], out_dir: Path, object_ids: str | None,
             coherent: bool, no_clutter: bool, no_weak_bounds: bool,
             weak_bounds_path: Path | None, segmenter_dir: Path | None,
             depth_dir: Path | None, radar_only: bool, moving_frames: int,
-            frame_index: int | None, no_figures: bool, workers: int | None) -> None:
+            frame_index: int | None, no_figures: bool, resume: bool,
+            workers: int | None) -> None:
     """Range and image the objects of interest of each CAPTURE; write OUT/result.json.
 
     Progress goes to stderr; the result follows CAPTURE_FORMAT.md ("Result file").
     Several captures each get OUT/<capture folder name>/; a capture that fails is
     reported in one line and the others still run (exit status 2 if any failed).
+    OUT/run.json records what the result was computed from (``--resume``).
     """
     from ..errors import InputError
     from ..io.atomic import check_output_directory
@@ -75,7 +82,8 @@ def command(captures: tuple[Path, ...], out_dir: Path, object_ids: str | None,
         object_ids=ids, coherent=coherent, cancel_clutter=not no_clutter,
         use_weak_bounds=not no_weak_bounds, weak_bounds_path=weak_bounds_path,
         segmenter_dir=segmenter_dir, depth_dir=depth_dir, radar_only=radar_only,
-        moving_frames=moving_frames, frame_index=frame_index, figures=not no_figures)
+        moving_frames=moving_frames, frame_index=frame_index, figures=not no_figures,
+        resume=resume)
     check_output_directory(out_dir)  # before the work, not after it
     if len(captures) == 1:
         for line in run_capture(captures[0], out_dir, settings, progress=_progress):
@@ -106,11 +114,31 @@ class RunSettings:
     moving_frames: int = 1
     frame_index: int | None = None
     figures: bool = True
+    resume: bool = False
+
+    def recorded_options(self) -> dict:
+        """The options that decide the output (all but ``resume``), for ``run.json``."""
+        options = dataclasses.asdict(self)
+        del options["resume"]
+        return options
+
+
+RUN_ENTRY_MODULE = "metamoran.cli.run"
+"""Where the code of a run starts: :func:`~metamoran.eval.runner.code_version` of its
+import closure (the pipeline, the result writer, the figures, the capture readers and
+the vision models this module loads) is part of ``run.json``'s key."""
+
+_OWNED_NAMES = ("result.json", "run.json")
+"""The files besides the figures that a run writes into its output folder."""
 
 
 def run_capture(capture: Path, out_dir: Path, settings: RunSettings, *,
-                progress: Callable[[str], None]) -> list[str]:
+                progress: Callable[[str], None], code: str | None = None) -> list[str]:
     """Run the pipeline on one capture into ``out_dir``; the summary lines to print.
+
+    ``code`` is the code version recorded in ``run.json`` (default: computed here,
+    :data:`RUN_ENTRY_MODULE`). With ``settings.resume`` an output folder that is up to
+    date (:func:`_up_to_date_line`) is left as it is.
 
     Raises
     ------
@@ -123,7 +151,11 @@ def run_capture(capture: Path, out_dir: Path, settings: RunSettings, *,
     from ..fusion.result import write_result
     from ..fusion.weak import load_bounds
     from ..io.atomic import atomic_files_into
+    from ..io.run_record import write_run_record
 
+    code = code or _code_version()
+    if settings.resume and (line := _up_to_date_line(capture, out_dir, settings, code)):
+        return [line]
     loaded = _load(capture, settings, progress)
     loaded.require_frames(settings.moving_frames)
     if loaded.calibration is not None:
@@ -161,12 +193,14 @@ def run_capture(capture: Path, out_dir: Path, settings: RunSettings, *,
         progress(f"radar-only mode: {result.diagnostics.get('radar_only_reason')}"
                  + (f"; static objects to {reach:.1f} m (the classifier's range), movers "
                     "at any range" if reach else ""))
-    with atomic_files_into(out_dir, owned_names=("result.json", *FIGURE_NAMES),
-                           last_names=("result.json",)) as tmp:
+    record = _record(capture, out_dir, settings, code)  # after the models wrote theirs
+    with atomic_files_into(out_dir, owned_names=(*_OWNED_NAMES, *FIGURE_NAMES),
+                           last_names=_OWNED_NAMES) as tmp:
         write_result(tmp / "result.json", result)
         if settings.figures:
             progress("figures")
             write_figures(tmp, loaded, result)
+        write_run_record(tmp / "run.json", record)
     lines = []
     for obj in result.objects:
         depth = f"{obj.depth_m:.2f} m" if obj.depth_m is not None else "-"
@@ -191,16 +225,24 @@ def run_captures(captures: Sequence[Path], out_dir: Path, settings: RunSettings,
         raise InputError(None, "captures", expected="distinct folder names (each names its "
                          "output subfolder)", found=f"{', '.join(clashes)} more than once")
     jobs = [(capture, out_dir / name) for capture, name in zip(captures, names, strict=True)]
+    code = _code_version()
+    if settings.resume:  # here, so that finished captures take no worker
+        done = [(c, _up_to_date_line(c, o, settings, code)) for c, o in jobs]
+        for capture, line in done:
+            if line:
+                _echo_outcome(capture, True, [line])
+        jobs = [job for job, (_, line) in zip(jobs, done, strict=True) if not line]
     n_workers = workers or os.cpu_count() or 1
-    if n_workers == 1 or len(jobs) == 1:
-        return sum(_echo_outcome(c, *_run_reporting_errors(c, o, settings)) for c, o in jobs)
+    if n_workers == 1 or len(jobs) <= 1:
+        return sum(_echo_outcome(c, *_run_reporting_errors(c, o, settings, code))
+                   for c, o in jobs)
     from dask.distributed import as_completed
 
     from ..eval.runner import dask_client
 
     failed = 0
     with dask_client(workers=min(n_workers, len(jobs))) as client:
-        futures = {client.submit(_run_reporting_errors, c, o, settings, pure=False): c
+        futures = {client.submit(_run_reporting_errors, c, o, settings, code, pure=False): c
                    for c, o in jobs}
         for future in as_completed(futures):
             ok, lines = future.result()
@@ -208,7 +250,7 @@ def run_captures(captures: Sequence[Path], out_dir: Path, settings: RunSettings,
     return failed
 
 
-def _run_reporting_errors(capture: Path, out_dir: Path, settings: RunSettings
+def _run_reporting_errors(capture: Path, out_dir: Path, settings: RunSettings, code: str
                           ) -> tuple[bool, list[str]]:
     """:func:`run_capture` without progress; a failure becomes its one-line message
     (bad input as the CLI words it; anything else with its type, so that one capture
@@ -216,13 +258,42 @@ def _run_reporting_errors(capture: Path, out_dir: Path, settings: RunSettings
     from ..errors import InputError
 
     try:
-        return True, run_capture(capture, out_dir, settings, progress=lambda message: None)
+        return True, run_capture(capture, out_dir, settings, progress=lambda message: None,
+                                 code=code)
     except InputError as exc:
         return False, [f"error: {exc}"]
     except OSError as exc:
         return False, [f"error: {exc.filename or capture}: {exc.strerror or exc}"]
     except Exception as exc:  # noqa: BLE001 - reported per capture, the batch goes on
         return False, [f"error: {type(exc).__name__}: {exc}"]
+
+
+def _code_version() -> str:
+    """The code version of a run (:data:`RUN_ENTRY_MODULE`'s import closure)."""
+    from ..eval.runner import code_version
+
+    return code_version((RUN_ENTRY_MODULE,))
+
+
+def _record(capture: Path, out_dir: Path, settings: RunSettings, code: str) -> dict:
+    """``run.json`` for running ``settings`` on ``capture`` into ``out_dir``."""
+    from ..fusion.figures import FIGURE_NAMES
+    from ..io.run_record import run_record
+
+    return run_record(capture, options=settings.recorded_options(), code_version=code,
+                      out_dir=out_dir, owned_names=(*_OWNED_NAMES, *FIGURE_NAMES))
+
+
+def _up_to_date_line(capture: Path, out_dir: Path, settings: RunSettings, code: str
+                     ) -> str | None:
+    """The line to print when ``out_dir`` holds a complete run whose ``run.json`` key
+    equals this run's (same capture files, options and code); None otherwise."""
+    from ..io.run_record import recorded_key
+
+    key = recorded_key(out_dir)
+    if key is None or key != _record(capture, out_dir, settings, code)["key"]:
+        return None
+    return f"{out_dir / 'result.json'} (up to date: --resume)"
 
 
 def _echo_outcome(capture: Path, ok: bool, lines: list[str]) -> int:

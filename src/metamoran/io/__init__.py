@@ -25,6 +25,9 @@ assemble
     bundle``).
 radar_calibration
     ``radar_calibration.json`` (owned by the calibration area).
+run_record
+    ``run.json`` beside a run's result: a key over the capture files, options and code
+    (``run_record``, ``recorded_key``, ``write_run_record``; ``metamoran run --resume``).
 
 The JSON Schemas of capture.json, segmentation.json, truth.json, radar_calibration.json
 and result.json live in ``metamoran/schemas/``.

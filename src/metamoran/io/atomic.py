@@ -245,8 +245,8 @@ def atomic_files_into(final_dir: str | PathLike, *, owned_names: tuple[str, ...]
         run and not written this time are removed, so the folder never mixes two runs'
         outputs (e.g. the figures of a run made without ``--no-figures``).
     last_names : tuple of str, optional
-        Written after all the others (a result file whose presence says the rest is
-        complete).
+        Written after all the others, in this order (a result file whose presence says
+        the rest is complete).
 
     Yields
     ------
@@ -275,8 +275,11 @@ def atomic_files_into(final_dir: str | PathLike, *, owned_names: tuple[str, ...]
 def _move_files_into(source: Path, final: Path, *, owned_names: tuple[str, ...],
                      last_names: tuple[str, ...]) -> None:
     """Rename every file under ``source`` to the same relative path under ``final``."""
-    files = sorted((p for p in source.rglob("*") if p.is_file()),
-                   key=lambda p: (p.name in last_names, str(p)))
+    def order(path: Path) -> tuple[int, str]:  # last_names last, in their order
+        rank = last_names.index(path.name) + 1 if path.name in last_names else 0
+        return rank, str(path)
+
+    files = sorted((p for p in source.rglob("*") if p.is_file()), key=order)
     written = {p.relative_to(source).as_posix() for p in files}
     final.mkdir(exist_ok=True)
     for name in owned_names:

@@ -1,0 +1,144 @@
+"""``run.json``: what one ``metamoran run`` output was computed from, so a re-run can
+skip it (``metamoran run --resume``).
+
+A run's output folder holds ``result.json`` (CAPTURE_FORMAT.md, "Result file"), its
+figures and, written last, ``run.json``::
+
+    {"format": "metamoran.run_record", "version": 1,
+     "key": "<24 hex digits>", "capture": "/abs/path/of/the/capture",
+     "code_version": "<16 hex digits>", "libraries": {"numpy": "2.1.3", ...},
+     "options": {...}, "n_files": 14, "written_utc": "2026-12-21T13:05:09Z"}
+
+``key`` hashes everything else that decides the result: every file of the capture
+folder by relative path, size and modification time (not its bytes: a recording is
+gigabytes), the run's options (a file or folder an option names by the same
+fingerprint), the package code the command imports and the numerical libraries'
+versions. Equal keys mean the output would be recomputed from the same inputs.
+
+References
+----------
+The same rule as ``make`` and ``rsync``'s quick check (size and modification time);
+:func:`metamoran.eval.runner.code_version` for the code.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import os
+import time
+from collections.abc import Iterable, Mapping
+from pathlib import Path
+
+__all__ = ["RUN_RECORD_NAME", "run_record", "recorded_key", "write_run_record"]
+
+RUN_RECORD_NAME = "run.json"
+"""The record's file name in a run's output folder."""
+
+_FORMAT = "metamoran.run_record"
+_VERSION = 1
+_LIBRARIES = ("numpy", "scipy", "scikit-learn", "pycocotools", "matplotlib", "Pillow")
+"""Distributions whose version is part of the key: the numerics (numpy, scipy,
+scikit-learn), the masks and the figures."""
+
+
+def run_record(capture_dir: str | os.PathLike, *, options: Mapping[str, object],
+               code_version: str, out_dir: str | os.PathLike,
+               owned_names: Iterable[str] = ()) -> dict:
+    """The record of running on ``capture_dir`` with ``options`` into ``out_dir``.
+
+    Parameters
+    ----------
+    capture_dir : path-like
+        The capture folder; every file under it is fingerprinted.
+    options : mapping
+        JSON-serialisable run options; a :class:`~pathlib.Path` value (a bounds table,
+        a model folder) is replaced by its path and the fingerprint of what it holds.
+    code_version : str
+        Version of the code that computes the output
+        (:func:`metamoran.eval.runner.code_version` of the command's module).
+    out_dir : path-like
+        The output folder. When it lies in the capture folder (``--out`` the capture
+        itself), the files the run writes there (``owned_names`` and ``run.json``) are
+        not part of the capture.
+    owned_names : iterable of str
+        File names the run writes into ``out_dir``.
+
+    Returns
+    -------
+    dict
+        The record (module docstring) without ``written_utc``; ``record["key"]`` is the
+        comparison key.
+    """
+    capture = Path(capture_dir).resolve()
+    out = Path(out_dir).resolve()
+    skipped = {out / name for name in (*owned_names, RUN_RECORD_NAME)}
+    files = _fingerprint(capture, skip=skipped)
+    resolved = {name: _option_value(value) for name, value in sorted(options.items())}
+    libraries = _library_versions()
+    payload = json.dumps([files, resolved, code_version, libraries], sort_keys=True,
+                         separators=(",", ":"))
+    return {"format": _FORMAT, "version": _VERSION,
+            "key": hashlib.sha256(payload.encode()).hexdigest()[:24],
+            "capture": str(capture), "code_version": code_version,
+            "libraries": libraries, "options": resolved, "n_files": len(files)}
+
+
+def recorded_key(out_dir: str | os.PathLike) -> str | None:
+    """The key of ``out_dir/run.json``, or None when the folder has no complete run
+    (no record, an unreadable one, or its ``result.json`` missing)."""
+    out = Path(out_dir)
+    try:
+        record = json.loads((out / RUN_RECORD_NAME).read_text())
+    except (OSError, UnicodeDecodeError, ValueError):
+        return None
+    if (not isinstance(record, dict) or record.get("format") != _FORMAT
+            or record.get("version") != _VERSION or not (out / "result.json").is_file()):
+        return None
+    key = record.get("key")
+    return key if isinstance(key, str) else None
+
+
+def write_run_record(path: str | os.PathLike, record: Mapping[str, object]) -> None:
+    """Write ``record`` to ``path`` with the time it was written (UTC)."""
+    stamped = {**record, "written_utc": time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime())}
+    Path(path).write_text(json.dumps(stamped, indent=1) + "\n")
+
+
+def _fingerprint(root: Path, *, skip: set[Path] = frozenset()) -> list[list]:
+    """``[relative path, size in bytes, mtime in ns]`` of every file under ``root``
+    (``root`` itself when it is a file), sorted."""
+    if root.is_file():
+        stat = root.stat()
+        return [[root.name, stat.st_size, stat.st_mtime_ns]]
+    rows = []
+    for path in root.rglob("*"):
+        if path in skip or not path.is_file():
+            continue
+        stat = path.stat()
+        rows.append([path.relative_to(root).as_posix(), stat.st_size, stat.st_mtime_ns])
+    return sorted(rows)
+
+
+def _option_value(value: object) -> object:
+    """A JSON value for one option; a path with the fingerprint of what it holds."""
+    if isinstance(value, Path):
+        resolved = value.resolve()
+        return {"path": str(resolved),
+                "files": _fingerprint(resolved) if resolved.exists() else None}
+    if isinstance(value, tuple):
+        return list(value)
+    return value
+
+
+def _library_versions() -> dict[str, str | None]:
+    """Installed versions of :data:`_LIBRARIES` (None when one is absent)."""
+    from importlib.metadata import PackageNotFoundError, version
+
+    found: dict[str, str | None] = {}
+    for name in _LIBRARIES:
+        try:
+            found[name] = version(name)
+        except PackageNotFoundError:
+            found[name] = None
+    return found
