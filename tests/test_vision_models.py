@@ -394,3 +394,63 @@ def test_cli_bad_model_is_one_line_error(models, tmp_path, capsys):
     assert main(["depth", str(capture), "--model", str(models["depth-anything"]),
                  "--assume-metric"]) != 0
     assert not (capture / "mono_depth.npy").exists()
+
+
+def _capture_without_vision(path):
+    """A radar + camera capture bundle with no segmentation and no monocular depth."""
+    import dataclasses
+
+    from fixtures.fusion_scenes import (
+        SceneSpec,
+        fixture_config,
+        make_scene,
+        person_box,
+        write_scene,
+    )
+
+    spec = SceneSpec("models", (person_box(1, 12.0, -3.0),), mono_scale=1.2, seed=9)
+    capture = make_scene(spec, config=fixture_config(n_samples=256))
+    return write_scene(dataclasses.replace(capture, segmentation=None, mono_depth_m=None),
+                       path)
+
+
+def test_run_batch_loads_each_model_once_and_stores_its_output_in_the_captures(
+        models, tmp_path, monkeypatch, capsys):
+    import shutil
+
+    import metamoran.vision.registry as registry
+
+    loads = []
+
+    def counted(name, real):
+        return lambda model_dir, **kw: (loads.append(name), real(model_dir, **kw))[1]
+
+    monkeypatch.setattr(registry, "load_segmenter",
+                        counted("segmenter", registry.load_segmenter))
+    monkeypatch.setattr(registry, "load_depth_estimator",
+                        counted("depth", registry.load_depth_estimator))
+    first = _capture_without_vision(tmp_path / "east")
+    shutil.copytree(first, tmp_path / "west")
+    broken = tmp_path / "broken"
+    broken.mkdir()
+    (broken / "capture.json").write_text("{}")
+    out = tmp_path / "out"
+    args = ["--segmenter", str(models["mask2former-building"]), "--depth-model",
+            str(models["depth-anything"]), "--no-figures", "--workers", "1"]
+    assert main(["run", str(first), str(broken), str(tmp_path / "west"), "--out", str(out),
+                 *args]) == 2
+    assert loads == ["segmenter", "depth"]
+    err = [line for line in capsys.readouterr().err.splitlines()  # not transformers' bars
+           if line.startswith((f"{tmp_path}", "metamoran run:"))]
+    assert err[0].startswith(f"{broken}: error: ") and "capture.json" in err[0]
+    assert err[1:] == ["metamoran run: 1 of 3 captures failed"]
+    for name in ("east", "west"):
+        manifest = json.loads((tmp_path / name / "capture.json").read_text())
+        assert manifest["segmentation"] == "segmentation.json"
+        assert manifest["mono_depth"] == "mono_depth.npy"
+        np.testing.assert_allclose(np.load(tmp_path / name / "mono_depth.npy"), 40.0,
+                                   rtol=1e-5)
+        doc = json.loads((out / name / "result.json").read_text())
+        assert doc["mode"] == "radar_only"  # the model finds only a building
+    assert main(["run", str(first), "--out", str(tmp_path / "again"), *args]) == 0
+    assert loads == ["segmenter", "depth"]  # the capture holds both outputs now

@@ -32,10 +32,12 @@ import click
               help="Bounds table (default: the shipped weak_reflection_bounds.json).")
 @click.option("--segmenter", "segmenter_dir", default=None,
               type=click.Path(exists=True, file_okay=False, path_type=Path),
-              help="Local segmentation model, used when the capture has no segmentation.")
+              help="Local segmentation model, used when the capture has no segmentation "
+                   "(its output is stored in the capture; a batch loads it once).")
 @click.option("--depth-model", "depth_dir", default=None,
               type=click.Path(exists=True, file_okay=False, path_type=Path),
-              help="Local monocular depth model, used when the capture has no mono_depth.")
+              help="Local monocular depth model, used when the capture has no mono_depth "
+                   "(its output is stored in the capture; a batch loads it once).")
 @click.option("--radar-only", is_flag=True,
               help="Radar-only mode (paper Sec. 6.2) even when the camera is usable; it is "
                    "entered by itself when the image, segmentation or depth is missing or "
@@ -133,12 +135,14 @@ _OWNED_NAMES = ("result.json", "run.json")
 
 
 def run_capture(capture: Path, out_dir: Path, settings: RunSettings, *,
-                progress: Callable[[str], None], code: str | None = None) -> list[str]:
+                progress: Callable[[str], None], code: str | None = None,
+                models: VisionModels | None = None) -> list[str]:
     """Run the pipeline on one capture into ``out_dir``; the summary lines to print.
 
     ``code`` is the code version recorded in ``run.json`` (default: computed here,
     :data:`RUN_ENTRY_MODULE`). With ``settings.resume`` an output folder that is up to
-    date (:func:`_up_to_date_line`) is left as it is.
+    date (:func:`_up_to_date_line`) is left as it is. ``models`` holds the vision models
+    already loaded (a batch's; default: loaded here when the capture needs one).
 
     Raises
     ------
@@ -163,22 +167,8 @@ def run_capture(capture: Path, out_dir: Path, settings: RunSettings, *,
 
         warn_channels_off_the_reflector(loaded.calibration, command="run",
                                         source=str(capture))
-    if (loaded.segmentation is None and settings.segmenter_dir is not None
-            and loaded.image is not None):
-        from ..vision.capture import segment_capture
-        from ..vision.registry import load_segmenter
-
-        progress("segmenting the camera image")
-        segment_capture(capture, load_segmenter(settings.segmenter_dir))
-        loaded = _load(capture, settings, progress)
-    if (loaded.mono_depth_m is None and settings.depth_dir is not None
-            and loaded.image is not None):
-        from ..vision.capture import estimate_capture_depth
-        from ..vision.registry import load_depth_estimator
-
-        progress("estimating monocular depth")
-        estimate_capture_depth(capture, load_depth_estimator(settings.depth_dir))
-        loaded = _load(capture, settings, progress)
+    loaded = _with_vision(capture, loaded, settings, models or VisionModels(settings),
+                          progress)
     _check_object_ids(settings.object_ids, loaded)
     options = PipelineOptions(
         object_ids=settings.object_ids, coherent=settings.coherent,
@@ -209,13 +199,60 @@ def run_capture(capture: Path, out_dir: Path, settings: RunSettings, *,
     return lines
 
 
+class VisionModels:
+    """The local vision models of ``--segmenter`` and ``--depth-model``, each loaded on
+    first use and kept for the captures that follow (one batch loads each once)."""
+
+    def __init__(self, settings: RunSettings) -> None:
+        self._settings = settings
+        self._segmenter = None
+        self._depth_estimator = None
+
+    def segmenter(self):
+        """The :class:`~metamoran.vision.base.Segmenter` of ``settings.segmenter_dir``."""
+        if self._segmenter is None:
+            from ..vision.registry import load_segmenter
+
+            self._segmenter = load_segmenter(self._settings.segmenter_dir)
+        return self._segmenter
+
+    def depth_estimator(self):
+        """The depth estimator of ``settings.depth_dir``."""
+        if self._depth_estimator is None:
+            from ..vision.registry import load_depth_estimator
+
+            self._depth_estimator = load_depth_estimator(self._settings.depth_dir)
+        return self._depth_estimator
+
+
+def _with_vision(capture: Path, loaded, settings: RunSettings, models: VisionModels,
+                 progress: Callable[[str], None]):
+    """The capture after the models wrote what it lacks into it (segmentation, then
+    monocular depth), when the options name them and it has an image; reloaded."""
+    from ..vision.capture import estimate_capture_depth, segment_capture
+
+    if (loaded.segmentation is None and settings.segmenter_dir is not None
+            and loaded.image is not None):
+        progress("segmenting the camera image")
+        segment_capture(capture, models.segmenter())
+        loaded = _load(capture, settings, progress)
+    if (loaded.mono_depth_m is None and settings.depth_dir is not None
+            and loaded.image is not None):
+        progress("estimating monocular depth")
+        estimate_capture_depth(capture, models.depth_estimator())
+        loaded = _load(capture, settings, progress)
+    return loaded
+
+
 def run_captures(captures: Sequence[Path], out_dir: Path, settings: RunSettings, *,
                  workers: int | None = None) -> int:
     """Run every capture into ``out_dir/<its folder name>/``; how many failed.
 
     Each capture's summary, or its one-line error, is printed as it finishes, prefixed
     by the capture; a failure does not stop the others. ``workers`` > 1 (default: the
-    CPU count) runs them on a local Dask cluster of single-threaded processes.
+    CPU count) runs them on a local Dask cluster of single-threaded processes. The
+    vision models (``--segmenter``, ``--depth-model``) first run here, on the captures
+    that lack their output, each model loaded once for the batch.
     """
     from ..errors import InputError
 
@@ -232,15 +269,25 @@ def run_captures(captures: Sequence[Path], out_dir: Path, settings: RunSettings,
             if line:
                 _echo_outcome(capture, True, [line])
         jobs = [job for job, (_, line) in zip(jobs, done, strict=True) if not line]
+    failed = 0
+    if settings.segmenter_dir is not None or settings.depth_dir is not None:
+        from tqdm import tqdm
+
+        models = VisionModels(settings)
+        outcomes = [_reporting_errors(_add_vision, c, settings, models)
+                    for c, _ in tqdm(jobs, desc="vision models", unit="capture",
+                                     disable=None)]  # a bar on a terminal only
+        failed = sum(_echo_outcome(c, ok, lines)
+                     for (c, _), (ok, lines) in zip(jobs, outcomes, strict=True) if not ok)
+        jobs = [job for job, (ok, _) in zip(jobs, outcomes, strict=True) if ok]
     n_workers = workers or os.cpu_count() or 1
     if n_workers == 1 or len(jobs) <= 1:
-        return sum(_echo_outcome(c, *_run_reporting_errors(c, o, settings, code))
-                   for c, o in jobs)
+        return failed + sum(_echo_outcome(c, *_run_reporting_errors(c, o, settings, code))
+                            for c, o in jobs)
     from dask.distributed import as_completed
 
     from ..eval.runner import dask_client
 
-    failed = 0
     with dask_client(workers=min(n_workers, len(jobs))) as client:
         futures = {client.submit(_run_reporting_errors, c, o, settings, code, pure=False): c
                    for c, o in jobs}
@@ -252,14 +299,30 @@ def run_captures(captures: Sequence[Path], out_dir: Path, settings: RunSettings,
 
 def _run_reporting_errors(capture: Path, out_dir: Path, settings: RunSettings, code: str
                           ) -> tuple[bool, list[str]]:
-    """:func:`run_capture` without progress; a failure becomes its one-line message
-    (bad input as the CLI words it; anything else with its type, so that one capture
-    that breaks the pipeline does not stop a batch)."""
+    """:func:`run_capture` without progress, through :func:`_reporting_errors`."""
+    return _reporting_errors(run_capture, capture, out_dir, settings,
+                             progress=_silent, code=code)
+
+
+def _add_vision(capture: Path, settings: RunSettings, models: VisionModels) -> list[str]:
+    """The batch's vision step on one capture (:func:`_with_vision`); no lines."""
+    _with_vision(capture, _load(capture, settings, _silent), settings, models, _silent)
+    return []
+
+
+def _silent(message: str) -> None:
+    """Progress that a batch does not print."""
+
+
+def _reporting_errors(step: Callable[..., list[str]], capture: Path, *args, **kwargs
+                      ) -> tuple[bool, list[str]]:
+    """``(True, step(capture, ...))``, or ``(False, [its one-line error])``: bad input as
+    the CLI words it, anything else with its type, so that one capture that breaks the
+    pipeline does not stop a batch."""
     from ..errors import InputError
 
     try:
-        return True, run_capture(capture, out_dir, settings, progress=lambda message: None,
-                                 code=code)
+        return True, step(capture, *args, **kwargs)
     except InputError as exc:
         return False, [f"error: {exc}"]
     except OSError as exc:

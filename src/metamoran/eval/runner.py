@@ -290,15 +290,22 @@ def dask_client(*, workers: int | None = None, scheduler: str | None = None):
     closed (with the cluster) on exit.
 
     The local cluster has no dashboard (its web server costs start-up time and nobody
-    watches it) and is started under :data:`DASK_MALLOC_OVERRIDES`.
+    watches it) and is started under :data:`DASK_MALLOC_OVERRIDES`. Its scheduler still
+    serves health checks over HTTP, on port 8787 or, when another cluster holds that,
+    on a free one; Dask's warning about the latter is not passed on (two batches at
+    once are normal here).
     """
+    import warnings
+
     import dask
     from dask.distributed import Client, LocalCluster
 
     if scheduler:
         client, cluster = Client(scheduler), None
     else:
-        with dask.config.set(DASK_MALLOC_OVERRIDES):
+        with dask.config.set(DASK_MALLOC_OVERRIDES), warnings.catch_warnings():
+            warnings.filterwarnings("ignore", message=r"Port \d+ is already in use",
+                                    category=UserWarning)
             cluster = LocalCluster(n_workers=workers or os.cpu_count() or 1,
                                    threads_per_worker=1, processes=True,
                                    dashboard_address=None, env=WORKER_THREAD_ENV)
