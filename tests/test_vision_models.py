@@ -454,3 +454,7 @@ def test_run_batch_loads_each_model_once_and_stores_its_output_in_the_captures(
         assert doc["mode"] == "radar_only"  # the model finds only a building
     assert main(["run", str(first), "--out", str(tmp_path / "again"), *args]) == 0
     assert loads == ["segmenter", "depth"]  # the capture holds both outputs now
+    single = _capture_without_vision(tmp_path / "single")  # one capture, no batch
+    assert main(["run", str(single), "--out", str(tmp_path / "one"), *args]) == 0
+    assert loads == ["segmenter", "depth"] * 2
+    assert (single / "segmentation.json").is_file() and (single / "mono_depth.npy").is_file()
