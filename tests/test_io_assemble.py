@@ -157,6 +157,26 @@ def test_link_hard_links_the_radar_files(rig, tmp_path):
         assert os.path.samefile(out / "radar" / source.name, source)
 
 
+def test_link_across_file_systems_is_one_error_and_writes_nothing(rig, tmp_path,
+                                                                   monkeypatch):
+    import errno
+
+    import metamoran.io.assemble as assemble
+
+    def cross_device(source, destination):
+        raise OSError(errno.EXDEV, os.strerror(errno.EXDEV), str(source), str(destination))
+
+    monkeypatch.setattr(assemble.os, "link", cross_device)
+    _, _, recording = rig
+    with pytest.raises(InputError) as caught:
+        assemble_capture(tmp_path / "cap", radar_dir=recording, link=True)
+    message = str(caught.value)
+    assert "hard link into the bundle" in message and "no --link, to copy" in message
+    assert os.strerror(errno.EXDEV) in message and str(recording) in message
+    assert not (tmp_path / "cap").exists()
+    assert [p.name for p in tmp_path.iterdir()] == []  # no temporary folder left
+
+
 def _bad_segmentation(tmp_path, original):
     path = tmp_path / "seg.json"
     mask = np.ones((HEIGHT + 1, WIDTH), dtype=bool)
