@@ -76,3 +76,19 @@ def test_recorded_key_needs_a_complete_readable_record(tmp_path):
     assert recorded_key(out) is None
     (out / "run.json").write_text(json.dumps({**record, "version": 99}))
     assert recorded_key(out) is None
+
+
+def test_package_version_follows_every_file_of_the_package(tmp_path):
+    from metamoran.io.run_record import package_version
+
+    package = tmp_path / "metamoran"
+    (package / "data").mkdir(parents=True)
+    (package / "__init__.py").write_text("")
+    (package / "data" / "table.json").write_text("[1]")
+    first = package_version(package)
+    assert package_version() != first and len(first) == 16
+    (package / "__pycache__").mkdir()
+    (package / "__pycache__" / "x.pyc").write_bytes(b"compiled")
+    assert package_version(package) == first
+    (package / "data" / "table.json").write_text("[2]")
+    assert package_version(package) != first

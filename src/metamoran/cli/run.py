@@ -124,12 +124,6 @@ class RunSettings:
         del options["resume"]
         return options
 
-
-RUN_ENTRY_MODULE = "metamoran.cli.run"
-"""Where the code of a run starts: :func:`~metamoran.eval.runner.code_version` of its
-import closure (the pipeline, the result writer, the figures, the capture readers and
-the vision models this module loads) is part of ``run.json``'s key."""
-
 _OWNED_NAMES = ("result.json", "run.json")
 """The files besides the figures that a run writes into its output folder."""
 
@@ -140,9 +134,10 @@ def run_capture(capture: Path, out_dir: Path, settings: RunSettings, *,
     """Run the pipeline on one capture into ``out_dir``; the summary lines to print.
 
     ``code`` is the code version recorded in ``run.json`` (default: computed here,
-    :data:`RUN_ENTRY_MODULE`). With ``settings.resume`` an output folder that is up to
-    date (:func:`_up_to_date_line`) is left as it is. ``models`` holds the vision models
-    already loaded (a batch's; default: loaded here when the capture needs one).
+    :func:`~metamoran.io.run_record.package_version`). With ``settings.resume`` an
+    output folder that is up to date (:func:`_up_to_date_line`) is left as it is.
+    ``models`` holds the vision models already loaded (a batch's; default: loaded here
+    when the capture needs one).
 
     Raises
     ------
@@ -332,10 +327,10 @@ def _reporting_errors(step: Callable[..., list[str]], capture: Path, *args, **kw
 
 
 def _code_version() -> str:
-    """The code version of a run (:data:`RUN_ENTRY_MODULE`'s import closure)."""
-    from ..eval.runner import code_version
+    """The code version of a run (the whole package's files)."""
+    from ..io.run_record import package_version
 
-    return code_version((RUN_ENTRY_MODULE,))
+    return package_version()
 
 
 def _record(capture: Path, out_dir: Path, settings: RunSettings, code: str) -> dict:

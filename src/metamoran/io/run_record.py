@@ -12,13 +12,12 @@ figures and, written last, ``run.json``::
 ``key`` hashes everything else that decides the result: every file of the capture
 folder by relative path, size and modification time (not its bytes: a recording is
 gigabytes), the run's options (a file or folder an option names by the same
-fingerprint), the package code the command imports and the numerical libraries'
+fingerprint), the package's code (:func:`package_version`) and the numerical libraries'
 versions. Equal keys mean the output would be recomputed from the same inputs.
 
 References
 ----------
-The same rule as ``make`` and ``rsync``'s quick check (size and modification time);
-:func:`metamoran.eval.runner.code_version` for the code.
+The same rule as ``make`` and ``rsync``'s quick check (size and modification time).
 """
 
 from __future__ import annotations
@@ -30,7 +29,8 @@ import time
 from collections.abc import Iterable, Mapping
 from pathlib import Path
 
-__all__ = ["RUN_RECORD_NAME", "run_record", "recorded_key", "write_run_record"]
+__all__ = ["RUN_RECORD_NAME", "package_version", "run_record", "recorded_key",
+           "write_run_record"]
 
 RUN_RECORD_NAME = "run.json"
 """The record's file name in a run's output folder."""
@@ -40,6 +40,31 @@ _VERSION = 1
 _LIBRARIES = ("numpy", "scipy", "scikit-learn", "pycocotools", "matplotlib", "Pillow")
 """Distributions whose version is part of the key: the numerics (numpy, scipy,
 scikit-learn), the masks and the figures."""
+
+
+def package_version(root: str | os.PathLike | None = None) -> str:
+    """SHA-256 (16 hex digits) over every file of the ``metamoran`` package.
+
+    Parameters
+    ----------
+    root : path-like, optional
+        The package folder (default: this installed ``metamoran``).
+
+    Notes
+    -----
+    Equivalent in purpose to :func:`metamoran.eval.runner.code_version` of the run
+    command, but over all the package's files rather than the import closure of one
+    module: any edit invalidates a record, even one the run does not import, and it
+    takes about 20 ms instead of the closure's 0.4-0.8 s of parsing (159 modules), which
+    every run would pay.
+    """
+    base = Path(__file__).resolve().parents[1] if root is None else Path(root)
+    digest = hashlib.sha256()
+    for path in sorted(p for p in base.rglob("*")
+                       if p.is_file() and "__pycache__" not in p.parts):
+        digest.update(path.relative_to(base).as_posix().encode())
+        digest.update(path.read_bytes())
+    return digest.hexdigest()[:16]
 
 
 def run_record(capture_dir: str | os.PathLike, *, options: Mapping[str, object],
@@ -55,8 +80,7 @@ def run_record(capture_dir: str | os.PathLike, *, options: Mapping[str, object],
         JSON-serialisable run options; a :class:`~pathlib.Path` value (a bounds table,
         a model folder) is replaced by its path and the fingerprint of what it holds.
     code_version : str
-        Version of the code that computes the output
-        (:func:`metamoran.eval.runner.code_version` of the command's module).
+        Version of the code that computes the output (:func:`package_version`).
     out_dir : path-like
         The output folder. When it lies in the capture folder (``--out`` the capture
         itself), the files the run writes there (``owned_names`` and ``run.json``) are
