@@ -319,5 +319,22 @@ def test_adc_npy_frame_with_nan_or_inf_samples_is_refused_when_read(tmp_path):
 
 
 def test_missing_manifest(tmp_path):
-    with pytest.raises(InputError, match=r"capture\.json: capture manifest"):
+    with pytest.raises(InputError, match=r"capture\.json: capture manifest") as caught:
         load_capture(tmp_path)
+    assert str(caught.value).endswith("(expected capture.json, found missing)")
+
+
+def test_a_folder_of_captures_given_as_one_is_told_how_to_give_them(tmp_path):
+    for name in ("day2", "day1"):
+        (tmp_path / name).mkdir()
+        (tmp_path / name / "capture.json").write_text("{}")
+    with pytest.raises(InputError) as caught:
+        load_capture(tmp_path)
+    assert str(caught.value).endswith(
+        f"found missing (the folder holds 2 capture bundles, day1, ...: give them, e.g. "
+        f"{tmp_path}/*/))")
+    (tmp_path / "day2" / "capture.json").unlink()
+    with pytest.raises(InputError) as caught:
+        load_capture(tmp_path)
+    assert str(caught.value).endswith(
+        f"(the folder holds one capture bundle: give that, {tmp_path / 'day1'}))")

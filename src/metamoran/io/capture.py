@@ -203,6 +203,23 @@ def _off_grid_steps(coordinates_m: np.ndarray, step_m: float) -> float:
     return float(np.abs(ratio - np.rint(ratio)).max())
 
 
+def _what_the_folder_is(path: Path) -> str:
+    """A hint for a folder given as a capture that has no ``capture.json``: an mmWave
+    Studio recording, or a folder of capture bundles; empty otherwise."""
+    if not path.is_dir():
+        return ""
+    if any(path.glob("*.mmwave.json")):
+        return (" (the folder is an mmWave Studio recording: 'metamoran bundle' makes a "
+                "capture of it)")
+    bundles = sorted(p.parent.name for p in path.glob("*/capture.json"))
+    if len(bundles) == 1:
+        return f" (the folder holds one capture bundle: give that, {path / bundles[0]})"
+    if bundles:
+        return (f" (the folder holds {len(bundles)} capture bundles, {bundles[0]}, ...: "
+                f"give them, e.g. {path}/*/)")
+    return ""
+
+
 def _infer_grid_step_m(coordinates_m: np.ndarray) -> float | None:
     """The step of the regular grid that virtual coordinates lie on, or None.
 
@@ -509,11 +526,8 @@ def load_capture(path: str | PathLike, *, truth: bool = True) -> Capture:
     path = Path(path)
     manifest = path / "capture.json" if path.is_dir() else path
     if not manifest.is_file():
-        recording = path.is_dir() and any(path.glob("*.mmwave.json"))
         raise InputError(manifest, "capture manifest", expected="capture.json",
-                         found="missing (the folder is an mmWave Studio recording: "
-                         "'metamoran bundle' makes a capture of it)" if recording
-                         else "missing")
+                         found=f"missing{_what_the_folder_is(path)}")
     root = manifest.parent
     doc = read_json_document(manifest, "capture")
     config, array, frames = _radar(root, manifest, doc["radar"])
