@@ -359,3 +359,21 @@ def test_resume_in_a_batch_runs_only_the_captures_not_done(several, tmp_path, ca
     assert _identity(out / "north" / "result.json") == north
     assert _without_timing(out / "south" / "result.json") == single
     assert (out / "south" / "run.json").is_file()
+
+
+def test_resume_check_that_cannot_read_the_capture_leaves_it_to_the_run(bundle, tmp_path,
+                                                                       monkeypatch):
+    import metamoran.cli.run as run
+
+    path, _ = bundle
+    out = tmp_path / "out"
+    assert main(["run", str(path), "--out", str(out), "--no-figures", "--objects", "1"]) == 0
+    settings = run.RunSettings(object_ids=(1,), figures=False, resume=True)
+    code = run._code_version()
+    assert run._up_to_date_line(path, out, settings, code) is not None
+
+    def unreadable(*args, **kwargs):
+        raise PermissionError(13, "Permission denied", str(path / "adc.npy"))
+
+    monkeypatch.setattr(run, "_record", unreadable)
+    assert run._up_to_date_line(path, out, settings, code) is None

@@ -124,6 +124,7 @@ class RunSettings:
         del options["resume"]
         return options
 
+
 _OWNED_NAMES = ("result.json", "run.json")
 """The files besides the figures that a run writes into its output folder."""
 
@@ -345,11 +346,17 @@ def _record(capture: Path, out_dir: Path, settings: RunSettings, code: str) -> d
 def _up_to_date_line(capture: Path, out_dir: Path, settings: RunSettings, code: str
                      ) -> str | None:
     """The line to print when ``out_dir`` holds a complete run whose ``run.json`` key
-    equals this run's (same capture files, options and code); None otherwise."""
+    equals this run's (same capture files, options and code); None otherwise, also when
+    the capture cannot be read (the run then reports why)."""
     from ..io.run_record import recorded_key
 
     key = recorded_key(out_dir)
-    if key is None or key != _record(capture, out_dir, settings, code)["key"]:
+    if key is None:
+        return None
+    try:
+        if key != _record(capture, out_dir, settings, code)["key"]:
+            return None
+    except OSError:
         return None
     return f"{out_dir / 'result.json'} (up to date: --resume)"
 
