@@ -265,6 +265,7 @@ def run_captures(captures: Sequence[Path], out_dir: Path, settings: RunSettings,
             if line:
                 _echo_outcome(capture, True, [line])
         jobs = [job for job, (_, line) in zip(jobs, done, strict=True) if not line]
+        settings = dataclasses.replace(settings, resume=False)  # checked: not twice
     failed = 0
     if settings.segmenter_dir is not None or settings.depth_dir is not None:
         from tqdm import tqdm

@@ -20,6 +20,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from ..io.atomic import atomic_write_json
+from ..io.run_record import files_digest
 
 __all__ = ["SceneOutcome", "code_version", "scene_dependencies", "cache_key", "run_scenes",
            "dask_client", "SCENE_ENTRY_MODULES", "DATA_FOLDERS", "WORKER_THREAD_ENV",
@@ -77,11 +78,7 @@ def code_version(
     model that the scene code does not import leaves cached scenes valid.
     """
     root = Path(__file__).resolve().parents[1] if root is None else Path(root)
-    digest = hashlib.sha256()
-    for path in scene_dependencies(entry_modules, root=root):
-        digest.update(str(path.relative_to(root)).encode())
-        digest.update(path.read_bytes())
-    return digest.hexdigest()[:16]
+    return files_digest(scene_dependencies(entry_modules, root=root), root=root)
 
 
 def scene_dependencies(

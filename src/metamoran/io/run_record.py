@@ -29,8 +29,8 @@ import time
 from collections.abc import Iterable, Mapping
 from pathlib import Path
 
-__all__ = ["RUN_RECORD_NAME", "package_version", "run_record", "recorded_key",
-           "write_run_record"]
+__all__ = ["RUN_RECORD_NAME", "files_digest", "package_version", "run_record",
+           "recorded_key", "write_run_record"]
 
 RUN_RECORD_NAME = "run.json"
 """The record's file name in a run's output folder."""
@@ -59,10 +59,16 @@ def package_version(root: str | os.PathLike | None = None) -> str:
     every run would pay.
     """
     base = Path(__file__).resolve().parents[1] if root is None else Path(root)
+    return files_digest(sorted(p for p in base.rglob("*")
+                               if p.is_file() and "__pycache__" not in p.parts), root=base)
+
+
+def files_digest(paths: Iterable[Path], *, root: Path) -> str:
+    """SHA-256 (16 hex digits) over the path relative to ``root`` and the bytes of each
+    of ``paths``, in the order given (a version of code and data files)."""
     digest = hashlib.sha256()
-    for path in sorted(p for p in base.rglob("*")
-                       if p.is_file() and "__pycache__" not in p.parts):
-        digest.update(path.relative_to(base).as_posix().encode())
+    for path in paths:
+        digest.update(path.relative_to(root).as_posix().encode())
         digest.update(path.read_bytes())
     return digest.hexdigest()[:16]
 
