@@ -207,17 +207,24 @@ def several(bundle, tmp_path_factory):
     return root, _without_timing(single / "result.json")
 
 
-def test_several_captures_each_get_a_folder_and_a_bad_one_stops_only_itself(
-        several, tmp_path, capsys):
+def _run_north_broken_south(several, out, capsys, *, workers):
+    """Run the batch north, broken, south: exit 2, the two good results as the plain
+    run's; what it printed."""
     root, single = several
-    out = tmp_path / "out"
     captures = [str(root / name) for name in ("north", "broken", "south")]
     assert main(["run", *captures, "--out", str(out), "--no-figures", "--objects", "1",
-                 "--workers", "1"]) == 2
+                 "--workers", str(workers)]) == 2
     assert sorted(p.name for p in out.iterdir()) == ["north", "south"]
     for name in ("north", "south"):
         assert _without_timing(out / name / "result.json") == single
-    captured = capsys.readouterr()
+    return capsys.readouterr()
+
+
+def test_several_captures_each_get_a_folder_and_a_bad_one_stops_only_itself(
+        several, tmp_path, capsys):
+    root, _ = several
+    out = tmp_path / "out"
+    captured = _run_north_broken_south(several, out, capsys, workers=1)
     err = captured.err.strip().splitlines()
     assert err[0].startswith(f"{root / 'broken'}: error: ") and "capture.json" in err[0]
     assert err[1] == "metamoran run: 1 of 3 captures failed" and len(err) == 2
@@ -242,15 +249,9 @@ def test_captures_with_one_folder_name_are_refused_before_any_work(bundle, tmp_p
 
 @pytest.mark.slow
 def test_several_captures_on_dask_workers_give_the_same_results(several, tmp_path, capsys):
-    root, single = several
-    out = tmp_path / "out"
-    captures = [str(root / name) for name in ("north", "broken", "south")]
-    assert main(["run", *captures, "--out", str(out), "--no-figures", "--objects", "1",
-                 "--workers", "2"]) == 2
-    assert sorted(p.name for p in out.iterdir()) == ["north", "south"]
-    for name in ("north", "south"):
-        assert _without_timing(out / name / "result.json") == single
-    err = capsys.readouterr().err.strip().splitlines()
+    root, _ = several
+    captured = _run_north_broken_south(several, tmp_path / "out", capsys, workers=2)
+    err = captured.err.strip().splitlines()
     assert [line.split(": error: ")[0] for line in err[:-1]] == [str(root / "broken")]
     assert err[-1] == "metamoran run: 1 of 3 captures failed"
 
