@@ -227,7 +227,8 @@ def test_several_captures_each_get_a_folder_and_a_bad_one_stops_only_itself(
     captured = _run_north_broken_south(several, out, capsys, workers=1)
     err = captured.err.strip().splitlines()
     assert err[0].startswith(f"{root / 'broken'}: error: ") and "capture.json" in err[0]
-    assert err[1] == "metamoran run: 1 of 3 captures failed" and len(err) == 2
+    assert err[1] == (f"metamoran run: 3 captures: 2 run, 1 failed ({root / 'broken'})")
+    assert len(err) == 2
     assert f"{root / 'north'}: {out / 'north' / 'result.json'} (" in captured.out
     assert f"{root / 'south'}: 1 person: ok" in captured.out
 
@@ -253,7 +254,7 @@ def test_several_captures_on_dask_workers_give_the_same_results(several, tmp_pat
     captured = _run_north_broken_south(several, tmp_path / "out", capsys, workers=2)
     err = captured.err.strip().splitlines()
     assert [line.split(": error: ")[0] for line in err[:-1]] == [str(root / "broken")]
-    assert err[-1] == "metamoran run: 1 of 3 captures failed"
+    assert err[-1] == (f"metamoran run: 3 captures: 2 run, 1 failed ({root / 'broken'})")
 
 
 def test_frame_option_picks_the_processed_frame(bundle, several, tmp_path, capsys):
@@ -300,7 +301,7 @@ def test_a_capture_that_breaks_the_pipeline_does_not_stop_the_batch(several, tmp
     assert not (out / "north").exists()
     err = capsys.readouterr().err.strip().splitlines()
     assert err == [f"{root / 'north'}: error: RuntimeError: boom",
-                   "metamoran run: 1 of 2 captures failed"]
+                   f"metamoran run: 2 captures: 1 run, 1 failed ({root / 'north'})"]
 
 
 def _identity(path):
@@ -354,7 +355,10 @@ def test_resume_in_a_batch_runs_only_the_captures_not_done(several, tmp_path, ca
     (out / "south" / "run.json").unlink()  # as if south had been cut off
     capsys.readouterr()
     assert main(args) == 0
-    lines = capsys.readouterr().out.splitlines()
+    captured = capsys.readouterr()
+    assert captured.err.splitlines()[-1] == (
+        "metamoran run: 2 captures: 1 run, 1 up to date (--resume), 0 failed")
+    lines = captured.out.splitlines()
     assert lines[0] == f"{root / 'north'}: {out / 'north' / 'result.json'} (up to date: --resume)"
     assert lines[1].startswith(f"{root / 'south'}: 1 person: ok")
     assert _identity(out / "north" / "result.json") == north

@@ -443,7 +443,7 @@ def test_run_batch_loads_each_model_once_and_stores_its_output_in_the_captures(
     err = [line for line in capsys.readouterr().err.splitlines()  # not transformers' bars
            if line.startswith((f"{tmp_path}", "metamoran run:"))]
     assert err[0].startswith(f"{broken}: error: ") and "capture.json" in err[0]
-    assert err[1:] == ["metamoran run: 1 of 3 captures failed"]
+    assert err[1:] == [f"metamoran run: 3 captures: 2 run, 1 failed ({broken})"]
     for name in ("east", "west"):
         manifest = json.loads((tmp_path / name / "capture.json").read_text())
         assert manifest["segmentation"] == "segmentation.json"

@@ -67,7 +67,8 @@ def command(captures: tuple[Path, ...], out_dir: Path, object_ids: str | None,
 
     Progress goes to stderr; the result follows CAPTURE_FORMAT.md ("Result file").
     Several captures each get OUT/<capture folder name>/; a capture that fails is
-    reported in one line and the others still run (exit status 2 if any failed).
+    reported in one line and the others still run; a last line counts the captures
+    run, up to date and failed, and names those that failed (exit status 2 if any).
     OUT/run.json records what the result was computed from (``--resume``).
     """
     from ..errors import InputError
@@ -91,9 +92,9 @@ def command(captures: tuple[Path, ...], out_dir: Path, object_ids: str | None,
         for line in run_capture(captures[0], out_dir, settings, progress=_progress):
             click.echo(line)
         return
-    failed = run_captures(captures, out_dir, settings, workers=workers)
-    if failed:
-        click.echo(f"metamoran run: {failed} of {len(captures)} captures failed", err=True)
+    outcome = run_captures(captures, out_dir, settings, workers=workers)
+    click.echo(f"metamoran run: {outcome.summary()}", err=True)
+    if outcome.failed:
         raise click.exceptions.Exit(2)
 
 
@@ -123,6 +124,28 @@ class RunSettings:
         options = dataclasses.asdict(self)
         del options["resume"]
         return options
+
+
+@dataclass(frozen=True)
+class BatchOutcome:
+    """What became of each capture of a batch (:func:`run_captures`)."""
+
+    run: tuple[Path, ...] = ()
+    up_to_date: tuple[Path, ...] = ()
+    failed: tuple[Path, ...] = ()
+
+    def summary(self) -> str:
+        """One line: the counts, and the captures that failed (those to look at among a
+        long batch's lines)."""
+        total = len(self.run) + len(self.up_to_date) + len(self.failed)
+        parts = [f"{len(self.run)} run"]
+        if self.up_to_date:
+            parts.append(f"{len(self.up_to_date)} up to date (--resume)")
+        parts.append(f"{len(self.failed)} failed")
+        line = f"{total} captures: {', '.join(parts)}"
+        if self.failed:
+            line += f" ({', '.join(map(str, self.failed))})"
+        return line
 
 
 _OWNED_NAMES = ("result.json", "run.json")
@@ -241,8 +264,8 @@ def _with_vision(capture: Path, loaded, settings: RunSettings, models: VisionMod
 
 
 def run_captures(captures: Sequence[Path], out_dir: Path, settings: RunSettings, *,
-                 workers: int | None = None) -> int:
-    """Run every capture into ``out_dir/<its folder name>/``; how many failed.
+                 workers: int | None = None) -> BatchOutcome:
+    """Run every capture into ``out_dir/<its folder name>/``; what became of each.
 
     Each capture's summary, or its one-line error, is printed as it finishes, prefixed
     by the capture; a failure does not stop the others. ``workers`` > 1 (default: the
@@ -259,14 +282,16 @@ def run_captures(captures: Sequence[Path], out_dir: Path, settings: RunSettings,
                          "output subfolder)", found=f"{', '.join(clashes)} more than once")
     jobs = [(capture, out_dir / name) for capture, name in zip(captures, names, strict=True)]
     code = _code_version()
+    up_to_date = []
     if settings.resume:  # here, so that finished captures take no worker
         done = [(c, _up_to_date_line(c, o, settings, code)) for c, o in jobs]
         for capture, line in done:
             if line:
                 _echo_outcome(capture, True, [line])
+                up_to_date.append(capture)
         jobs = [job for job, (_, line) in zip(jobs, done, strict=True) if not line]
         settings = dataclasses.replace(settings, resume=False)  # checked: not twice
-    failed = 0
+    finished = {}  # capture -> ok, in the order they finish
     if settings.segmenter_dir is not None or settings.depth_dir is not None:
         from tqdm import tqdm
 
@@ -274,24 +299,30 @@ def run_captures(captures: Sequence[Path], out_dir: Path, settings: RunSettings,
         outcomes = [_reporting_errors(_add_vision, c, settings, models)
                     for c, _ in tqdm(jobs, desc="vision models", unit="capture",
                                      disable=None)]  # a bar on a terminal only
-        failed = sum(_echo_outcome(c, ok, lines)
-                     for (c, _), (ok, lines) in zip(jobs, outcomes, strict=True) if not ok)
+        for (capture, _), (ok, lines) in zip(jobs, outcomes, strict=True):
+            if not ok:
+                finished[capture] = _echo_outcome(capture, ok, lines)
         jobs = [job for job, (ok, _) in zip(jobs, outcomes, strict=True) if ok]
     n_workers = workers or os.cpu_count() or 1
     if n_workers == 1 or len(jobs) <= 1:
-        return failed + sum(_echo_outcome(c, *_run_reporting_errors(c, o, settings, code))
-                            for c, o in jobs)
-    from dask.distributed import as_completed
+        for capture, job_out in jobs:
+            ok, lines = _run_reporting_errors(capture, job_out, settings, code)
+            finished[capture] = _echo_outcome(capture, ok, lines)
+    else:
+        from dask.distributed import as_completed
 
-    from ..eval.runner import dask_client
+        from ..eval.runner import dask_client
 
-    with dask_client(workers=min(n_workers, len(jobs))) as client:
-        futures = {client.submit(_run_reporting_errors, c, o, settings, code, pure=False): c
-                   for c, o in jobs}
-        for future in as_completed(futures):
-            ok, lines = future.result()
-            failed += _echo_outcome(futures[future], ok, lines)
-    return failed
+        with dask_client(workers=min(n_workers, len(jobs))) as client:
+            futures = {client.submit(_run_reporting_errors, c, o, settings, code,
+                                     pure=False): c for c, o in jobs}
+            for future in as_completed(futures):
+                ok, lines = future.result()
+                finished[futures[future]] = _echo_outcome(futures[future], ok, lines)
+    return BatchOutcome(
+        run=tuple(c for c in captures if finished.get(c) is True),
+        up_to_date=tuple(up_to_date),
+        failed=tuple(c for c in captures if finished.get(c) is False))
 
 
 def _run_reporting_errors(capture: Path, out_dir: Path, settings: RunSettings, code: str
@@ -362,11 +393,11 @@ def _up_to_date_line(capture: Path, out_dir: Path, settings: RunSettings, code: 
     return f"{out_dir / 'result.json'} (up to date: --resume)"
 
 
-def _echo_outcome(capture: Path, ok: bool, lines: list[str]) -> int:
-    """Print one capture's lines (its error on stderr); 1 if it failed."""
+def _echo_outcome(capture: Path, ok: bool, lines: list[str]) -> bool:
+    """Print one capture's lines (its error on stderr); ``ok``."""
     for line in lines:
         click.echo(f"{capture}: {line}", err=not ok)
-    return 0 if ok else 1
+    return ok
 
 
 def _check_object_ids(ids: tuple[int, ...] | None, capture) -> None:
