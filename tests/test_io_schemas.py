@@ -130,3 +130,18 @@ def test_capture_schema_rejects_bad_matrices():
     doc["extrinsics"]["R"][1] = [0, 0]
     with pytest.raises(InputError, match=r"extrinsics\.R\[1\] \(expected >= 3 items"):
         validate_json(doc, "capture", path="c.json")
+
+
+def test_result_schema_knows_the_pinned_optional_keys():
+    doc = json.loads(json.dumps(CONTRACT_RESULT))
+    doc["objects"][1]["notes"] = ["mask cut by cart 7 in front"]
+    doc["moving"][0].update(elevation_deg=0.4, pan_deg=4.3, tilt_deg=0.2,
+                            frames_integrated=4, mover=0)
+    _validate(doc, "result")
+    for broken in ({"pan_deg": 4.3}, {"tilt_deg": 0.2}, {"elevation_deg": "up"}):
+        entry = {"range_m": 301.2, "azimuth_deg": 4.1, "velocity_mps": -8.3, **broken}
+        with pytest.raises(jsonschema.ValidationError):
+            _validate(dict(doc, moving=[entry]), "result")
+    doc["objects"][1]["notes"] = [3]
+    with pytest.raises(jsonschema.ValidationError):
+        _validate(doc, "result")
