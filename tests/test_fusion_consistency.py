@@ -1,4 +1,4 @@
-"""Class-consistency gate of P(d) candidates (metamoran.fusion.consistency, Sec. 4.3)."""
+"""Class-consistency gate of P(d) candidates (metamoran.fusion.consistency, Sec. 5.3)."""
 
 from __future__ import annotations
 

@@ -104,7 +104,7 @@ def test_elevation_from_the_elevation_rows():
 
 
 def test_static_removal_keeps_movers_and_noise_gives_nothing():
-    # The mover is 30 dB weaker than the static reflector (paper Sec. 8.4: movers found
+    # The mover is 30 dB weaker than the static reflector (paper Sec. 10.2: movers found
     # by Doppler ~20 dB below the static clutter).
     targets = [_target(4.0, 0.0, amplitude=31.6), _target(9.0, -12.0, velocity_mps=0.7)]
     rng = np.random.default_rng(14)

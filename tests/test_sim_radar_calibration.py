@@ -1,4 +1,4 @@
-"""The simulator against the paper's radar measurements (REFERENCE.md §2, Sec. 8-9).
+"""The simulator against the paper's radar measurements (REFERENCE.md §2, Sec. 9-10).
 
 Each test simulates the scenario's scenes and measures them the way the paper did, with
 plain processing written out here (Hann-windowed range FFT, FFT beamforming over the
@@ -12,7 +12,7 @@ a factor of 2 on ratios and +-25 % on ranges; where the physics of the simulator
 not reach the paper's figure the test is an ``xfail(strict=True)`` that states the
 measured number (so it turns into a failure if the behaviour changes).
 
-What the paper's numbers are (Sec. 8.1-8.2, 9.3), and how they are measured here:
+What the paper's numbers are (Sec. 9.1-9.2, 10.2), and how they are measured here:
 the reflectivity ratio is of the beamformed peak (magnitude) of 81 LOS settings whose
 "variations are due to different orientations" (Fig. caption), so the median over 7
 random yaws is compared (3 yaws were too few once the ground bounce spreads the ratios
@@ -81,7 +81,7 @@ def _object_peak(scene, *, window_m=3.0):
     return float(image[:, near].max())
 
 
-# --- reflectivity (paper Sec. 8.1) ---------------------------------------------------
+# --- reflectivity (paper Sec. 9.1) ---------------------------------------------------
 
 
 def _falloff(label, yaws):
@@ -132,7 +132,7 @@ def test_face_on_sign_falls_about_1_over_r_as_a_near_field_mirror():
     assert 4.4 / 2 <= median <= 4.4 * 2
 
 
-# --- orientation (paper Sec. 8.2) -----------------------------------------------------
+# --- orientation (paper Sec. 9.2) -----------------------------------------------------
 
 
 @cache
@@ -164,7 +164,7 @@ def test_car_side_is_its_strongest_orientation():
     assert strongest % 180 == 90  # broadside, as the paper found
 
 
-# --- moving targets after Doppler processing (paper Sec. 8.2 / 9.3) ---------------------
+# --- moving targets after Doppler processing (paper Sec. 10.2) --------------------------
 
 MOVING_SEEDS = (1, 2)
 """Scene seeds of the moving-target sweeps (seed 0 is the evaluation's test set)."""
@@ -235,7 +235,7 @@ def test_moving_person_detected_near_paper_range_over_four_frames():
     assert 0.75 * 229.0 <= farthest_m <= 1.25 * 229.0
 
 
-# --- static targets in clutter (paper Sec. 9.3) ------------------------------------------
+# --- static targets in clutter (paper Sec. 10.2) -----------------------------------------
 
 DETECTION_THRESHOLD_DB = 13.0
 """Peak over the median of the reference cells that an ordered-statistic CFAR (k = N/2,

@@ -41,7 +41,7 @@ def test_sim_depth_estimator_wraps_the_error_model():
     car = render.instance_map == 3
     assert np.isfinite(depth_m[car]).all()
     assert not np.allclose(depth_m[car], render.z_depth_m[car], atol=0.05)
-    # Relative depth inside the object survives (paper Sec. 3.1): across the interior
+    # Relative depth inside the object survives (paper Sec. 4.1): across the interior
     # the true ramp is 25 / 39 m = 0.64 m, whatever the absolute offset.
     interior = depth_m[30:40, 25:55]
     ramp_m = np.nanmedian(interior[:, -5:]) - np.nanmedian(interior[:, :5])

@@ -9,7 +9,7 @@ mmWave and Camera System for Long-Range Depth Imaging", arXiv 2106.07856):
 ``sim``     physically based scene simulator (radar I/Q, camera, vision error models, lidar)
 ``vision``  segmentation and monocular depth front-ends (files, transformers models)
 ``calib``   camera intrinsics and radar-camera extrinsics
-``fusion``  the Metamoran pipeline (paper Sec. 4-6)
+``fusion``  the Metamoran pipeline (paper Sec. 5-7)
 ``eval``    metrics and the paper's evaluation suite
 ``cli``     the ``metamoran`` command
 """

@@ -1,4 +1,4 @@
-"""Rig calibration: camera intrinsics and radar-camera extrinsics (paper Sec. 7).
+"""Rig calibration: camera intrinsics and radar-camera extrinsics (paper Sec. 8).
 
 ``camera``      :func:`calibrate_camera` from checkerboard photos (OpenCV), ``camera.json``
 ``extrinsics``  :func:`calibrate_extrinsics` from corner reflectors seen by radar and

@@ -7,7 +7,7 @@ reprojection error of the calibration in pixels.
 
 References
 ----------
-Paper Sec. 7, "Calibration": intrinsics from many photos of a checkerboard.
+Paper Sec. 8, "Calibration": intrinsics from many photos of a checkerboard.
 Z. Zhang, "A flexible new technique for camera calibration", IEEE TPAMI 22(11), 2000
 (the method behind ``cv2.calibrateCamera``); D. C. Brown, "Decentering distortion of
 lenses", Photogrammetric Engineering 32(3), 1966 (the distortion model).
@@ -194,7 +194,7 @@ def calibrate_camera(
 
     References
     ----------
-    Paper Sec. 7 ("Calibration"); Zhang (2000).
+    Paper Sec. 8 ("Calibration"); Zhang (2000).
     """
     if square_m <= 0:
         raise InputError(None, "square_m", expected="> 0", found=square_m)

@@ -22,7 +22,7 @@ hand; it is fused with the radar's elevation (see :class:`MeasurementNoise`).
 
 References
 ----------
-Paper Sec. 7, "Calibration": a joint radar-camera calibration with targets that are
+Paper Sec. 8, "Calibration": a joint radar-camera calibration with targets that are
 strong for both sensors gives the Euclidean transform applied before fusion.
 R. Hartley, A. Zisserman, "Multiple View Geometry", 2nd ed., Sec. 4.2 and 5.2 (Sampson
 / first-order error propagation) and Sec. 4.7 (RANSAC); M. Fischler, R. Bolles, CACM
@@ -251,7 +251,7 @@ def calibrate_extrinsics(
 
     References
     ----------
-    Paper Sec. 7 ("Calibration"); Hartley & Zisserman Sec. 4.2, 4.7; Fischler & Bolles
+    Paper Sec. 8 ("Calibration"); Hartley & Zisserman Sec. 4.2, 4.7; Fischler & Bolles
     (1981).
     """
     n = len(pairs)

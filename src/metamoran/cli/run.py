@@ -24,9 +24,9 @@ import click
                    "to it).")
 @click.option("--coherent/--non-coherent", default=False, show_default=True,
               help="Matched-filter combination across contour points.")
-@click.option("--no-clutter", is_flag=True, help="Skip clutter cancellation (Sec. 4.2).")
+@click.option("--no-clutter", is_flag=True, help="Skip clutter cancellation (Sec. 5.2).")
 @click.option("--no-weak-bounds", is_flag=True,
-              help="Skip the in-span received-strength bounds (Sec. 4.3).")
+              help="Skip the in-span received-strength bounds (Sec. 5.3).")
 @click.option("--weak-bounds", "weak_bounds_path", default=None,
               type=click.Path(exists=True, dir_okay=False, path_type=Path),
               help="Bounds table (default: the shipped weak_reflection_bounds.json).")
@@ -39,7 +39,7 @@ import click
               help="Local monocular depth model, used when the capture has no mono_depth "
                    "(its output is stored in the capture; a batch loads it once).")
 @click.option("--radar-only", is_flag=True,
-              help="Radar-only mode (paper Sec. 6.2) even when the camera is usable; it is "
+              help="Radar-only mode (paper Sec. 7.2) even when the camera is usable; it is "
                    "entered by itself when the image, segmentation or depth is missing or "
                    "the frame is dark, washed out or has no object of interest.")
 @click.option("--moving-frames", default=1, show_default=True, type=click.IntRange(min=1),

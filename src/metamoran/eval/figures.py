@@ -1,10 +1,10 @@
 """Figures of the evaluation, mirroring the paper's (matplotlib, Agg backend).
 
 Bars of the median error with +-1 standard deviation per object, LOS/PLOS and range
-bucket (paper Fig. 9 and 12 a-c), CDFs of depth and imaging error (Fig. 9d, 12d), the
+bucket (paper Figs. 12-14 and 17-19), CDFs of depth and imaging error (Figs. 20, 21), the
 long-range static depth error and the moving objects' SNR and range error against
-range (Fig. 10), reflectivity against range and orientation (Fig. 7), and the radar-only
-confusion matrix (Fig. 13).
+range (Figs. 15, 16), reflectivity against range and orientation (Figs. 9, 10), and the radar-only
+confusion matrix (Fig. 22).
 """
 
 from __future__ import annotations

@@ -1,10 +1,10 @@
-"""Error metrics of the paper's evaluation (Sec. 8.1 and 8.3).
+"""Error metrics of the paper's evaluation (Sec. 10.1 and 10.3).
 
 References
 ----------
-Paper Sec. 8.3 ("Depth Imaging"): imaging error is the modified Hausdorff distance
+Paper Sec. 10.3 ("Depth Imaging"): imaging error is the modified Hausdorff distance
 ``min{median_a min_b d(a, b), median_b min_a d(b, a)}`` between a method's point
-cloud and the lidar's. Sec. 8.1: medians and means are both reported because RF
+cloud and the lidar's. Sec. 10.1: medians and means are both reported because RF
 errors have long tails.
 """
 

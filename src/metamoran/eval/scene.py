@@ -5,21 +5,21 @@ JSON-able record whose ``kind`` says which of the paper's experiments it feeds:
 
 ``depth``        per object: depth error of Metamoran, naive fusion and monocular at the
                  same point, and the imaging error of each method's point cloud
-                 (Sec. 9.1, 9.2); long-range static cars are ``depth`` scenes too.
+                 (Sec. 10.1, 10.3); long-range static cars are ``depth`` scenes too.
                  Every :data:`BYSTANDER_SCENE_EVERY`-th simulated depth scene is ranged
                  as ``metamoran run`` ranges by default (every car, person and stop
                  sign) and also carries ``bystanders``: the same scores for the scene's
                  other cars, persons and signs
                  (:func:`metamoran.sim.bundle.bystander_truths`)
-``moving``       Doppler detection of a moving object: detected, range error, SNR (Sec. 9.3)
-``radar_only``   depth error and car vs person/sign class (Sec. 9.5)
-``reflectivity`` / ``orientation``  beamformed peak of the object (Sec. 8.1, 8.2)
+``moving``       Doppler detection of a moving object: detected, range error, SNR (Sec. 10.2)
+``radar_only``   depth error and car vs person/sign class (Sec. 10.4)
+``reflectivity`` / ``orientation``  beamformed peak of the object (Sec. 9.1, 9.2)
 
 References
 ----------
-Paper Sec. 8 (microbenchmarks), Sec. 9.1 ("Depth error is measured at the same point in
-each of these approaches ... to the depth provided by the lidar"), Sec. 9.2 (imaging
-error: modified Hausdorff distance to the lidar's point cloud), Sec. 9.3, Sec. 9.5.
+Paper Sec. 9 (microbenchmarks), Sec. 10.1 ("Depth error is measured at the same point in
+each of these approaches ... to the depth provided by the lidar"), Sec. 10.3 (imaging
+error: modified Hausdorff distance to the lidar's point cloud), Sec. 10.2, Sec. 10.4.
 """
 
 from __future__ import annotations
@@ -66,7 +66,7 @@ or radar peaks: half the array's 1.4 degree resolution (REFERENCE.md §2)."""
 MOVING_TOLERANCE_CELLS = 3
 """A moving object counts as detected when a Doppler detection lies within its azimuth
 span and within this many range resolution cells (plus the class's depth extent) of its
-true nearest point (paper Sec. 9.3: errors up to 1.5 m at 60 cm resolution)."""
+true nearest point (paper Sec. 10.2: errors up to 1.5 m at 60 cm resolution)."""
 
 MOVING_DEPTH_EXTENT_M = {"car": 2.5, "person": 0.5, "stop sign": 0.3}
 """Half-length of a moving object along its track, metres: its strongest moving
@@ -101,7 +101,7 @@ def pipeline_reads_image(capture: Capture) -> bool:
     """Whether :func:`metamoran.fusion.pipeline.run_pipeline` would look at the image.
 
     It reads the pixels only to name why the camera cannot guide the radar when the
-    segmentation holds no object of interest with pixels (Sec. 6.2: a dark or washed-out
+    segmentation holds no object of interest with pixels (Sec. 7.2: a dark or washed-out
     frame, :func:`metamoran.fusion.radar_only.camera_failure_reason`); a segmentation
     that holds one is trusted whatever the frame looks like. Without a segmentation the
     failure is named from the missing products, again without the pixels.
@@ -227,7 +227,7 @@ def score_capture(capture: Capture, *, scenario: str, spec: dict | None = None,
     return record
 
 
-# --- depth and imaging (Sec. 9.1, 9.2, 9.3 static) --------------------------------------
+# --- depth and imaging (Sec. 10.1, 10.3, 10.2 static) -----------------------------------
 
 
 def spec_moving_frames(spec: dict) -> int:
@@ -250,7 +250,7 @@ def _pipeline_options(truth: tuple[ObjectTruth, ...] | None, *, moving_frames: i
         use_bounds = True
     except FileNotFoundError:
         use_bounds = False
-        notes.append("weak-reflection bounds table missing: Sec. 4.3 bound not applied")
+        notes.append("weak-reflection bounds table missing: Sec. 5.3 bound not applied")
     return PipelineOptions(object_ids=ids, use_weak_bounds=use_bounds,
                            moving_frames=moving_frames), notes
 
@@ -403,7 +403,7 @@ def _ground_height_m(lidar_m: np.ndarray | None) -> float:
 
 def _lidar_truth(capture: Capture, obj, ground_z_m: float) -> ObjectTruth | None:
     """Truth of a real bundle without ``truth.json``: the nearest lidar point above the
-    ground within the object's azimuth span (paper Sec. 9.1: "to the depth provided by the
+    ground within the object's azimuth span (paper Sec. 10.1: "to the depth provided by the
     lidar")."""
     if obj.azimuth_deg is None or capture.lidar_m is None or len(capture.lidar_m) == 0:
         return None
@@ -420,7 +420,7 @@ def _lidar_truth(capture: Capture, obj, ground_z_m: float) -> ObjectTruth | None
                        extra={"source": "lidar"})
 
 
-# --- moving objects (Sec. 9.3) ----------------------------------------------------------
+# --- moving objects (Sec. 10.2) ---------------------------------------------------------
 
 
 def _score_moving(capture: Capture, *, moving_frames: int = 1) -> dict:
@@ -467,7 +467,7 @@ def _match_moving(detections: list[dict], truth: ObjectTruth, resolution_m: floa
     return best
 
 
-# --- radar-only (Sec. 9.5) --------------------------------------------------------------
+# --- radar-only (Sec. 10.4) -------------------------------------------------------------
 
 
 def _radar_only_class(label: str) -> str:
@@ -496,7 +496,7 @@ def _score_radar_only(capture: Capture, *, moving_frames: int = 1) -> dict:
             "n_found": len(result.objects), "timing_s": _rounded(result.timing_s)}
 
 
-# --- microbenchmarks (Sec. 8.1, 8.2) ----------------------------------------------------
+# --- microbenchmarks (Sec. 9.1, 9.2) ----------------------------------------------------
 
 
 def _score_microbenchmark(capture: Capture, scenario: str, spec: dict) -> dict:

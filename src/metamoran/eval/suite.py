@@ -10,10 +10,10 @@ A scene spec is a small JSON dict the Dask runner hashes and ships to a worker:
 
 References
 ----------
-Paper Sec. 8 (microbenchmarks: 81 line-of-sight reflectivity settings, 7 stop-sign and
-8 car orientations), Sec. 9.1 (146 depth samples at two clutter-rich sites, LOS and
-PLOS, car / person / stop sign, 3-58 m), Sec. 9.3 (static cars to 90 m, tried to 95 m;
-moving objects to 320 m), Sec. 9.5 (radar-only, 0-20 m).
+Paper Sec. 9 (microbenchmarks: 81 line-of-sight reflectivity settings, 7 stop-sign and
+8 car orientations), Sec. 10.1 (146 depth samples at two clutter-rich sites, LOS and
+PLOS, car / person / stop sign, 3-58 m), Sec. 10.2 (static cars to 90 m, tried to 95 m;
+moving objects to 320 m), Sec. 10.4 (radar-only, 0-20 m).
 """
 
 from __future__ import annotations
@@ -49,15 +49,15 @@ class SuitePart:
 
 
 PAPER_SUITE = (
-    SuitePart("depth-los", 73, "Sec. 9.1: 146 depth samples, half LOS"),
-    SuitePart("depth-plos", 73, "Sec. 9.1: the other half partly occluded by carts"),
-    SuitePart("long-range-static", 30, "Sec. 9.3: static cars 60-95 m (paper: to 90 m)"),
-    SuitePart("long-range-moving", 90, "Sec. 9.3: moving car / person / sign 60-320 m"),
-    SuitePart("radar-only", 36, "Sec. 9.5: camera failure, clutter-free, 0-20 m"),
-    SuitePart("reflectivity", 81, "Sec. 8.1: 81 LOS settings, 10-50 m"),
+    SuitePart("depth-los", 73, "Sec. 10.1: 146 depth samples, half LOS"),
+    SuitePart("depth-plos", 73, "Sec. 10.1: the other half partly occluded by carts"),
+    SuitePart("long-range-static", 30, "Sec. 10.2: static cars 60-95 m (paper: to 90 m)"),
+    SuitePart("long-range-moving", 90, "Sec. 10.2: moving car / person / sign 60-320 m"),
+    SuitePart("radar-only", 36, "Sec. 10.4: camera failure, clutter-free, 0-20 m"),
+    SuitePart("reflectivity", 81, "Sec. 9.1: 81 LOS settings, 10-50 m"),
     SuitePart("orientation",
               len(ORIENTATION_SIGN_YAWS_DEG) + len(ORIENTATION_CAR_YAWS_DEG),
-              "Sec. 8.2: 7 stop-sign and 8 car angles at 4 m"),
+              "Sec. 9.2: 7 stop-sign and 8 car angles at 4 m"),
 )
 """The ``paper`` suite: 146 depth + 30 + 90 + 36 + 81 + 15 = 398 scenes."""
 

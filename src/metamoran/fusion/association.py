@@ -4,11 +4,11 @@ A camera instance covers an azimuth span (from its mask and the extrinsics); a D
 detection covers its azimuth estimate plus or minus half the array's beamwidth. When
 the two overlap, the detection is the instance's radar return: if the static
 (camera-guided) path fails for that object, its depth comes from the Doppler range
-(status ``ok`` with a note), as the paper does for moving objects (Sec. 4.3, 8.2).
+(status ``ok`` with a note), as the paper does for moving objects (Sec. 5.3, 10.2).
 
 References
 ----------
-Paper Sec. 4.3 ("moving objects": Doppler processing detects and ranges moving objects
+Paper Sec. 5.3 ("moving objects": Doppler processing detects and ranges moving objects
 far below the static clutter) and Sec. 5 (azimuth spans of instances).
 """
 
@@ -243,7 +243,7 @@ def apply_doppler_depths(
     a frame's loops (:func:`metamoran.fusion.template.static_channel_data`). A moving
     object's return changes phase from loop to loop and cancels in that mean, so its
     static depth, where there is one, belongs to another reflector in its span: the
-    Doppler detection in the span is the object (paper Sec. 4.3). A static object
+    Doppler detection in the span is the object (paper Sec. 5.3). A static object
     with an unsegmented mover in its span and search window cannot be told from a
     moving one this way; a confident static depth is therefore kept
     (:data:`STATIC_CONFIDENCE_KEPT`, with both sides of the trade measured).

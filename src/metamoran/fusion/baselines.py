@@ -1,8 +1,8 @@
-"""The paper's two baselines, computed in the same run (Sec. 7, "Baselines").
+"""The paper's two baselines, computed in the same run (Sec. 8, "Baselines").
 
 References
 ----------
-Paper Sec. 7: (1) naive camera-radar fusion: "perform standard radar beamforming ...
+Paper Sec. 8: (1) naive camera-radar fusion: "perform standard radar beamforming ...
 bound the output to the azimuth span and then pick the strongest reflector"; (2)
 monocular depth estimation, read at the same point as the other methods.
 """

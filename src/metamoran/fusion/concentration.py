@@ -6,7 +6,7 @@ array's beam pattern does. A wall, a fence, a cart standing beside the object or
 residue of a cancelled reflector is as strong (or stronger) in the columns just past
 the span as inside it. :func:`peak_concentration_db` measures that, and
 :func:`without_spread_peaks` sets aside the P(d) peaks that are not concentrated in
-the span (paper Sec. 4.2: the object's reflection is what lies inside its span; the
+the span (paper Sec. 5.2: the object's reflection is what lies inside its span; the
 rest is clutter to be cancelled).
 
 The least concentration the pipeline asks for is ``-one_bin_level_db(n)``, about
@@ -19,7 +19,7 @@ what those steps could not take away.
 
 References
 ----------
-Paper Sec. 4.2 (clutter outside the object's angles) and Sec. 6.1 (occluders);
+Paper Sec. 5.2 (clutter outside the object's angles) and Sec. 7.1 (occluders);
 notes/fusion-accuracy.md, Session 10 (development and held-out measurements).
 """
 

@@ -4,10 +4,10 @@ The matched filter's robust z-score says how far the chosen P(d) peak stands abo
 rest of the search, not whether it is the object's: a car beyond the configuration's
 range, or one mostly hidden behind another, still gives a high peak (a nearer reflector
 in its span). :func:`depth_confidence` combines what the pipeline knows when it chooses
-d* (Sec. 4-6) in a logistic model of P(|d* - d| <= :data:`GROSS_ERROR_M`):
+d* (Sec. 5-7) in a logistic model of P(|d* - d| <= :data:`GROSS_ERROR_M`):
 
 - ``log_z``: log of the robust z of P(d*) over the search (:func:`max` with 1);
-- ``truncated``: the mask is cut by an instance in front (Sec. 6.1);
+- ``truncated``: the mask is cut by an instance in front (Sec. 7.1);
 - ``abs_log_depth_over_mono``: |log(d* / monocular depth)|, how far the radar moved
   from the camera's guess;
 - ``mono_beyond_passband``: the monocular depth lies beyond the configuration's IF pass

@@ -4,7 +4,7 @@ A peak of P(d) inside an object's span is a candidate for d*. Its received stren
 (the windowed heatmap inside the span at that range, after clutter cancellation) is
 compared with the object class's weak-reflection bound at that depth
 (:mod:`metamoran.fusion.weak`, ``intercept - 40 dB/decade log10(d)``, i.e. 1/R^2
-amplitude): a candidate above the bound is not the object (Sec. 4.3), and a candidate
+amplitude): a candidate above the bound is not the object (Sec. 5.3), and a candidate
 far below it is too weak to be a whole object of that class at that depth (a person at
 17 m returns ~19 dB more than a person at 51 m; a 17 m return 27 dB below the person
 bound is clutter, not a person). The surviving candidates gate P(d) before the
@@ -12,8 +12,8 @@ foreground / background rule of :func:`metamoran.fusion.occlusion.choose_peak`.
 
 References
 ----------
-Paper Sec. 4.3 ("from historic data, we can determine a received-signal-strength upper
-bound based on the object type and each distance") and Sec. 8.1 (peak value vs distance).
+Paper Sec. 5.3 ("from historic data, we can determine a received-signal-strength upper
+bound based on the object type and each distance") and Sec. 9.1 (peak value vs distance).
 """
 
 from __future__ import annotations

@@ -2,7 +2,7 @@
 
 References
 ----------
-Paper Sec. 4.1, Algorithm 1 (``S = M . P``, ``C = GetShapeContour(S)``).
+Paper Sec. 5.1, Algorithm 1 (``S = M . P``, ``C = GetShapeContour(S)``).
 """
 
 from __future__ import annotations
@@ -19,7 +19,7 @@ __all__ = ["Contour", "extract_contour", "CLASS_EXTENT_M"]
 CLASS_EXTENT_M = {"car": 5.0, "person": 1.0, "stop sign": 0.6}
 """Largest plausible depth extent of an object seen from one side, metres (a car's
 length ~4.5-5 m, a person's ~0.5-1 m with arms, a 0.76 m sign plate on its post; paper
-Sec. 7 objects). Contour offsets beyond it are monocular edge smear and are clipped."""
+Sec. 8 objects). Contour offsets beyond it are monocular edge smear and are clipped."""
 
 EDGE_MARGIN_PX = 8.0
 """Distance from the mask boundary, pixels, inside which monocular depth is not read.
@@ -155,7 +155,7 @@ def extract_contour(
         pixel at the ``column_percentile`` of the column's radar ranges, i.e. the
         object's nearest surface at that azimuth over all its heights. ``"elevation_zero"``:
         the median of the ``band_rows`` rows nearest radar elevation 0, the paper's
-        literal row of S (Sec. 4.1, "a row chosen from S").
+        literal row of S (Sec. 5.1, "a row chosen from S").
     column_percentile : float, optional
         Percentile of a column's pixel ranges taken as its nearest surface (robust to
         single bad pixels; a vertical face fills many rows at the same range, so the
@@ -184,7 +184,7 @@ def extract_contour(
     REFERENCE.md Sec. 1), so at each azimuth
     it ranges the object's nearest surface at any height, and the truth depth is that
     nearest surface (CAPTURE_FORMAT.md ``depth_m``, the paper's d* "closest depth",
-    Sec. 4.1). A car's row at radar elevation 0 often grazes the top of its body and
+    Sec. 5.1). A car's row at radar elevation 0 often grazes the top of its body and
     reads the cabin, ~1 m behind the body's front (simulated ``depth-los`` car at
     28 m: the elevation-0 contour's nearest point sat 1.5 degrees from the lidar's,
     and its far end 2.5 m too close); ``rows="nearest"`` reads the body.
@@ -228,7 +228,7 @@ def extract_contour(
 def _elevation_zero_columns(core, depth_m, camera, extrinsics, *, band_rows: int,
                             fallback_depth_m: float):
     """Per column: the median depth of the ``band_rows`` rows nearest radar elevation 0
-    (paper Sec. 4.1's row of S), its column, its middle row."""
+    (paper Sec. 5.1's row of S), its column, its middle row."""
     by_column = elevation_zero_rows(core, depth_m, camera, extrinsics,
                                     fallback_depth_m=fallback_depth_m)
     columns = np.array(sorted(by_column))

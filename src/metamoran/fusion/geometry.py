@@ -3,13 +3,13 @@
 Every mapping goes pixel (u, v) -> undistorted normalised camera coordinates
 (``cv2.undistortPoints``) -> camera-frame point at the monocular depth -> radar frame
 through the extrinsics (``p_radar = R p_cam + t``, CAPTURE_FORMAT.md). Because the camera
-sits ~15 cm from the radar (paper Sec. 7, "Calibration"), a pixel's radar azimuth and
+sits ~15 cm from the radar (paper Sec. 8, "Calibration"), a pixel's radar azimuth and
 elevation depend on its depth (parallax); every function here therefore uses the
 monocular depth of the pixel, never the bare ray.
 
 References
 ----------
-Paper Sec. 4.1 ("Detailed Algorithm"): the contour row "translates to elevation angle and
+Paper Sec. 5.1 ("Detailed Algorithm"): the contour row "translates to elevation angle and
 if radar and camera are co-located, we simply choose the centermost row"; with an offset
 the row of radar elevation 0 is solved per column here.
 """
@@ -207,7 +207,7 @@ def elevation_zero_rows(
     Notes
     -----
     With a camera offset from the radar the row that maps to radar elevation 0 is not
-    the image centre row and varies with depth, hence per column (paper Sec. 4.1).
+    the image centre row and varies with depth, hence per column (paper Sec. 5.1).
     """
     rows, cols = np.nonzero(mask)
     if rows.size == 0:

@@ -2,7 +2,7 @@
 
 The heatmap is normalised so that a point reflector of per-sample IF amplitude A shows
 a peak of about A (window and array gains divided out): peak values are comparable
-across configurations and are the "received strength" of paper Sec. 4.3 and Sec. 8.1
+across configurations and are the "received strength" of paper Sec. 5.3 and Sec. 9.1
 ("peak value from radar beamforming").
 """
 

@@ -2,7 +2,7 @@
 
 References
 ----------
-Paper Sec. 5, Algorithm 2: ``MM_sparse = GenerateSparseImage(d*, h)``,
+Paper Sec. 6, Algorithm 2: ``MM_sparse = GenerateSparseImage(d*, h)``,
 ``C = ShiftToDepth(C, d*)``, ``C* = RejectOutliers(C)`` ("the number of points detected
 per azimuth bin in monocular estimates fall off sharply at the edges ... a simple
 threshold based outlier detection"), ``MM_dense = Fuse(MM_sparse, C*)``.
@@ -148,7 +148,7 @@ def modified_hausdorff_m(points_a_m: np.ndarray, points_b_m: np.ndarray) -> floa
 
     References
     ----------
-    Paper Sec. 7 / REFERENCE.md §2 (imaging error between a method's and the lidar's
+    Paper Sec. 10.3 / REFERENCE.md §2 (imaging error between a method's and the lidar's
     point clouds).
     """
     a, b = np.reshape(points_a_m, (-1, 3)), np.reshape(points_b_m, (-1, 3))

@@ -24,7 +24,7 @@ monocular template are random; the pipeline's default is chosen by measured accu
 
 References
 ----------
-Paper Sec. 4.1, Algorithm 1 and Eq. 1.
+Paper Sec. 5.1, Algorithm 1 and Eq. 1.
 """
 
 from __future__ import annotations

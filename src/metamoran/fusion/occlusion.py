@@ -2,7 +2,7 @@
 
 References
 ----------
-Paper Sec. 6.1: "For a known obstruction type, the obstruction can be detected as a
+Paper Sec. 7.1: "For a known obstruction type, the obstruction can be detected as a
 target object and then removed as clutter ... In the case of an unknown obstruction, we
 instead fall back to segmentation masks ... If the mask corresponding to the
 object-of-interest is not distorted then it should be in the foreground, and we choose
@@ -126,7 +126,7 @@ def choose_peak(
     margin_m: float = 0.3,
     consistency_m: float = 1.0,
 ) -> tuple[float, str]:
-    """d* with the foreground/background rule of Sec. 6.1.
+    """d* with the foreground/background rule of Sec. 7.1.
 
     Parameters
     ----------
@@ -191,7 +191,7 @@ def _strongest_is_the_object(best_m: float, occlusion: OcclusionAssessment) -> b
     """Whether the strongest peak at ``best_m`` is the object rather than an instance it
     hides, judged by monocular depth ratios.
 
-    The closer-peak rule of Sec. 6.1 chooses between two returns, the foreground
+    The closer-peak rule of Sec. 7.1 chooses between two returns, the foreground
     object's and the hidden instance's behind it. It is needed only when the strongest
     peak may be the instance behind. Monocular depth is poor in absolute terms (the
     search window spans 0.4-2.5x) but orders and scales a scene consistently, so the

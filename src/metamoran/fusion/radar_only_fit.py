@@ -10,7 +10,7 @@ confusion matrix and depth error on the DIFFERENT test seeds and writes
 
 References
 ----------
-Paper Sec. 6.2: "We use length and width of the bounding box as features and tune
+Paper Sec. 7.2: "We use length and width of the bounding box as features and tune
 range-specific thresholds that separate car-like and person/stop sign-like objects."
 """
 
@@ -50,7 +50,7 @@ __all__ = [
 
 DEFAULT_RANGE_EDGES_M = (0.0, 7.0, 14.0, 21.5)
 """Range buckets of the thresholds: thirds of the 0-20 m radar-only span (paper Sec.
-6.2), the last reaching the 21.4 m maximum range of ``PRESETS["range-20m"]``."""
+7.2), the last reaching the 21.4 m maximum range of ``PRESETS["range-20m"]``."""
 
 
 @dataclass(frozen=True)

@@ -17,7 +17,7 @@ mask head's resolution; far, small masks lose a larger share) does not break the
 References
 ----------
 Paper Sec. 4 (segmentation gives each object's angular span and class; monocular depth
-is wrong by tens of metres beyond ~30 m, Sec. 1 and 3.1). notes/fusion-accuracy.md,
+is wrong by tens of metres beyond ~30 m, Sec. 1 and 4.1). notes/fusion-accuracy.md,
 Session 6, for the measurements behind the choice.
 """
 

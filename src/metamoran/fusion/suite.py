@@ -9,8 +9,8 @@ for the imaging error), simulated or not.
 
 References
 ----------
-Paper Sec. 7 (evaluation protocol: depth error at the same point for all methods,
-imaging error as the modified Hausdorff distance to the lidar) and Sec. 9.1.
+Paper Sec. 10.1 (evaluation protocol: depth error at the same point for all methods,
+imaging error as the modified Hausdorff distance to the lidar, Sec. 10.3).
 """
 
 from __future__ import annotations
@@ -192,7 +192,7 @@ def main(argv: list[str] | None = None) -> int:
                 if not (path / "capture.json").exists():
                     simulate_capture("reflectivity", path, seed=seed, index=index, lidar=False)
                 paths.append(path)
-        source = (f"metamoran.sim 'reflectivity' scenario (paper Sec. 8.1: car, person, "
+        source = (f"metamoran.sim 'reflectivity' scenario (paper Sec. 9.1: car, person, "
                   f"sign at 10-50 m, ground only), seeds {args.seed} and {args.seed + 1}, "
                   f"{args.n} captures each; peak of the windowed heatmap within 2 range "
                   f"bins of the true depth inside the object's span; "

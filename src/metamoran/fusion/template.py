@@ -9,7 +9,7 @@ far-field angle.
 
 References
 ----------
-Paper Sec. 4.1, Eq. 1: ``h_i(n) = alpha exp(j 4 pi D_i / lambda) exp(j 2 pi D_i n / D_max)``.
+Paper Sec. 5.1, Eq. 1: ``h_i(n) = alpha exp(j 4 pi D_i / lambda) exp(j 2 pi D_i n / D_max)``.
 REFERENCE.md §1 gives the exact IF model used here, of which Eq. 1 is the monostatic
 far-field form: ``s(t) = A exp(+j 2 pi (f0 tau + S tau t - S tau^2 / 2))`` with tau the
 exact bistatic delay of the channel and t = n / fs.

@@ -1,4 +1,4 @@
-"""Per-class received-strength upper bounds vs distance (weak reflections, Sec. 4.3).
+"""Per-class received-strength upper bounds vs distance (weak reflections, Sec. 5.3).
 
 A bound is ``magnitude_db(d) = intercept_db - slope_db_per_decade * log10(d / 1 m)``
 in the units of :func:`metamoran.fusion.heatmap.range_azimuth_heatmap` (dB of the
@@ -16,8 +16,8 @@ the capture chain's amplitude scale (ADC counts, gains): fit them again for a re
 
 References
 ----------
-Paper Sec. 4.3 ("from historic data, we can determine a received-signal-strength upper
-bound based on the object type and each distance") and Sec. 8.1 (peak value vs
+Paper Sec. 5.3 ("from historic data, we can determine a received-signal-strength upper
+bound based on the object type and each distance") and Sec. 9.1 (peak value vs
 distance, 81 LOS settings).
 """
 
@@ -95,7 +95,7 @@ def fit_bounds(
         Fixed fall-off of the bound; ``None`` fits it by least squares. The default 40
         dB per decade is the radar equation's 1/R^2 amplitude of a fixed RCS
         (REFERENCE.md §1); a fitted slope needs many samples per class, because
-        orientation alone moves a car's return by up to 21x (paper Sec. 8.2), which
+        orientation alone moves a car's return by up to 21x (paper Sec. 9.2), which
         a handful of captures turns into a meaningless slope.
 
     Returns

@@ -12,7 +12,7 @@ renames it into place.
 References
 ----------
 docs/CAPTURE_FORMAT.md, "Capture directory". docs/calibration.md (where the camera,
-extrinsics and radar calibration files come from). Paper Sec. 7 ("Implementation").
+extrinsics and radar calibration files come from). Paper Sec. 8 ("Implementation and Evaluation").
 """
 
 from __future__ import annotations

@@ -8,7 +8,7 @@ absent. :func:`metamoran.io.capture.load_capture` reads it back.
 
 References
 ----------
-docs/CAPTURE_FORMAT.md, "Capture directory". Paper Sec. 7 (radar, camera, lidar).
+docs/CAPTURE_FORMAT.md, "Capture directory". Paper Sec. 8 (radar, camera, lidar).
 """
 
 from __future__ import annotations

@@ -10,8 +10,8 @@ against found.
 
 References
 ----------
-docs/CAPTURE_FORMAT.md (the project's copy of the contract). Paper Sec. 7
-("Implementation"): radar, camera and lidar of one scene.
+docs/CAPTURE_FORMAT.md (the project's copy of the contract). Paper Sec. 8
+("Implementation and Evaluation"): radar, camera and lidar of one scene.
 """
 
 from __future__ import annotations

@@ -5,7 +5,7 @@ usually Doppler (circular: pass ``boundary=("wrap", ...)``) and axis 1 range.
 
 References
 ----------
-Paper Sec. 4.3 (Doppler processing to detect moving objects 20 dB below clutter);
+Paper Sec. 5.3 (Doppler processing to detect moving objects 20 dB below clutter);
 M. A. Richards, *Fundamentals of Radar Signal Processing*, Ch. 7 (CA-CFAR threshold
 ``alpha = N (P_fa^(-1/N) - 1)``); H. Rohling, "Radar CFAR thresholding in clutter and
 multiple target situations", IEEE Trans. AES 19(4), 1983 (OS-CFAR).

@@ -1,6 +1,6 @@
 """Whole-frame detection: a radar cube in, point detections with range/angles/velocity out.
 
-Chain (paper Sec. 4.3, the standard FMCW pipeline of [tifunda]): range FFT ->
+Chain (paper Sec. 5.3, the standard FMCW pipeline of [tifunda]): range FFT ->
 (optional static clutter removal) -> Doppler FFT -> non-coherent integration over the
 virtual channels -> 2-D CFAR on range-Doppler -> for the CFAR peaks only: TDM-MIMO
 Doppler compensation, azimuth from the 86-element ULA (zero-padded FFT, sub-bin
@@ -149,8 +149,8 @@ def detect_targets(
 
     References
     ----------
-    Paper Sec. 3 (86 x 4 virtual antennas, 1.4 x 18 deg), Sec. 4.3 and Sec. 8.4
-    (Doppler detection of moving objects), Sec. 7 (hardware).
+    Paper Sec. 3 (86 x 4 virtual antennas, 1.4 x 18 deg), Sec. 5.3 and Sec. 10.2
+    (Doppler detection of moving objects), Sec. 8 (hardware).
     """
     cube = _check_inputs(cube, config, array)
     spectrum, power = _range_doppler_power(

@@ -17,7 +17,7 @@ Conventions (REFERENCE.md §1, CAPTURE_FORMAT.md):
 
 References
 ----------
-Paper Sec. 3 ("mmWave Radar Primer") and Sec. 4.3 (Doppler processing of moving
+Paper Sec. 3 ("mmWave Radar Primer") and Sec. 5.3 (Doppler processing of moving
 objects); TI, "Introduction to mmWave Sensing: FMCW Radars" (the paper's [tifunda]) for
 range/Doppler FFTs; TI SWRA553 for the TDM-MIMO loop timing.
 """
@@ -198,7 +198,7 @@ def remove_static_clutter(cube: np.ndarray, *, axis: int = 0) -> np.ndarray:
 
     References
     ----------
-    Paper Sec. 4.3: Doppler processing/background subtraction separates moving objects
+    Paper Sec. 5.3: Doppler processing/background subtraction separates moving objects
     from static clutter.
     """
     cube = _as_complex64(cube)
@@ -236,7 +236,7 @@ def doppler_fft(
 
     References
     ----------
-    Paper Sec. 4.3 and Sec. 8.4 (moving objects detected by Doppler to ~300 m).
+    Paper Sec. 5.3 and Sec. 10.2 (moving objects detected by Doppler to ~300 m).
     """
     spectrum = _as_complex64(spectrum)
     axis = axis % spectrum.ndim
@@ -360,7 +360,7 @@ def compensate_tdm_doppler(
 
     References
     ----------
-    Paper Sec. 4.3 (Doppler processing, used before angle processing for moving
+    Paper Sec. 5.3 (Doppler processing, used before angle processing for moving
     objects); REFERENCE.md §1 (TDM chirp order ``TxToEnable``).
     """
     x = _as_complex64(x)
@@ -416,7 +416,7 @@ def range_doppler_map(
 
     References
     ----------
-    Paper Sec. 4.3 and Sec. 8.4 (Doppler detection of moving objects).
+    Paper Sec. 5.3 and Sec. 10.2 (Doppler detection of moving objects).
     """
     cube = _check_cube(cube)
     spectrum = range_fft(cube, window=range_window, n_fft=n_range_fft, workers=workers)
@@ -479,7 +479,7 @@ def range_azimuth_map(
 
     References
     ----------
-    Paper Sec. 4 ("the radar heatmap", segmented by the camera's angles) and Sec. 7
+    Paper Sec. 5 ("the radar heatmap", segmented by the camera's angles) and Sec. 8
     (standard beamforming of the baselines).
     """
     from .beamforming import make_beamformer  # beamforming imports this module

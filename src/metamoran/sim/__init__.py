@@ -1,5 +1,5 @@
 """Scene simulator: capture bundles for users without a rig, the demo, tests and the
-evaluation (paper Sec. 7-9 scenarios). Honest physics, not a toy.
+evaluation (paper Sec. 8-10 scenarios). Honest physics, not a toy.
 
 Map of the package (radar side: sim-radar; camera side: sim-camera):
 

@@ -275,7 +275,7 @@ def simulate_products(
         Scene number within the scenario.
     camera : bool, optional
         Render the camera image, segmentation and monocular depth. Default: True except
-        for ``radar-only`` (the camera-failure mode of paper Sec. 6.2). The camera model
+        for ``radar-only`` (the camera-failure mode of paper Sec. 7.2). The camera model
         and extrinsics are always given.
     image : bool
         With the camera, shade the RGB image too. False: segmentation and monocular
@@ -362,7 +362,7 @@ def simulate_capture(
         Scene number within the scenario.
     camera : bool, optional
         Write the camera image, segmentation and monocular depth. Default: True except
-        for ``radar-only`` (the camera-failure mode of paper Sec. 6.2).
+        for ``radar-only`` (the camera-failure mode of paper Sec. 7.2).
     lidar : bool
         Write the VLP-16 sweep ``lidar.npy``.
     n_frames : int

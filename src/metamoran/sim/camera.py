@@ -3,11 +3,11 @@
 Frames (CAPTURE_FORMAT.md, "Coordinate frames"): the camera frame is OpenCV's (x right,
 y down, z forward); ``types.Extrinsics`` maps it into the radar frame (x right, y
 forward, z up) as ``p_radar = R p_cam + t``. The default mounting is the paper's: the
-camera 15 cm above the radar, looking along the radar's boresight (Sec. 7, "System
+camera 15 cm above the radar, looking along the radar's boresight (Sec. 8, "System
 Hardware"), ``R = [[1,0,0],[0,0,1],[0,-1,0]]``, ``t_m = [0, 0, 0.15]``.
 
 Distortion is OpenCV's five-coefficient model ``(k1, k2, p1, p2, k3)`` (radial and
-tangential), the model the paper's calibration removes (Sec. 7, "Calibration").
+tangential), the model the paper's calibration removes (Sec. 8, "Calibration").
 """
 
 from __future__ import annotations
@@ -45,7 +45,7 @@ DEFAULT_DIST = (-0.08, 0.012, 0.0004, -0.0003, 0.0)
 """Mild barrel distortion typical of a C-mount machine-vision lens (k1, k2, p1, p2, k3)."""
 
 CAMERA_OFFSET_M = 0.15
-"""Camera 15 cm from the radar (paper Sec. 7; REFERENCE.md §2)."""
+"""Camera 15 cm from the radar (paper Sec. 8; REFERENCE.md §2)."""
 
 _UNDISTORT_CRITERIA = (cv2.TERM_CRITERIA_COUNT | cv2.TERM_CRITERIA_EPS, 30, 1e-9)
 """Iterate the undistortion to convergence (OpenCV's default is 5 fixed iterations)."""
@@ -289,7 +289,7 @@ def render(
     One ray per pixel through the distortion model (pixel grid undistorted once with
     ``cv2.undistortPoints``), nearest hit by :func:`metamoran.sim.geometry.cast_rays`.
     Masks in ``instance_map`` therefore cover only the visible part of partly occluded
-    objects (the partial-LOS cases of paper Sec. 6). Shading is Lambertian with the
+    objects (the partial-LOS cases of paper Sec. 7). Shading is Lambertian with the
     object's ``color_rgb`` under sun plus ambient sky light, a textured asphalt ground,
     a sky gradient, aerial haze and Gaussian sensor noise.
     """

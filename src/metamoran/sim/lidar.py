@@ -1,6 +1,6 @@
 """Velodyne VLP-16 ground-truth lidar, by ray casting the scene's surfaces.
 
-The paper's ground truth is a VLP-16 "Puck" (Sec. 7 "Ground Truth"): 16 lasers, 3 cm
+The paper's ground truth is a VLP-16 "Puck" (Sec. 8 "Ground Truth"): 16 lasers, 3 cm
 ranging error, rated to 100 m, yet with useful point density only to ~20-30 m. That
 limit is geometry: the 16 beams are 2 degrees apart, so at 30 m neighbouring beams are
 1.05 m apart vertically and a person is crossed by one or two of them; nothing here
@@ -37,7 +37,7 @@ VLP16_AZIMUTH_STEP_DEG = 0.2
 """Azimuth step at a 10 Hz rotation rate (VLP-16 manual: 0.1-0.4 degrees)."""
 
 VLP16_RANGE_NOISE_M = 0.03
-"""Ranging error, 1 sigma (paper Sec. 7; VLP-16 manual: up to +-3 cm)."""
+"""Ranging error, 1 sigma (paper Sec. 8; VLP-16 manual: up to +-3 cm)."""
 
 VLP16_MAX_RANGE_M = 100.0
 """Rated measurement range (VLP-16 manual; paper Sec. 1)."""
@@ -84,13 +84,13 @@ def simulate_lidar(
     -----
     Each laser firing is one ray (the ~3 mrad beam divergence is not modelled); the
     nearest surface within ``max_range_m`` returns, with Gaussian range noise along the
-    ray. Surface reflectivity is not modelled: the paper (Sec. 8.1) sees dark car fronts
+    ray. Surface reflectivity is not modelled: the paper (Sec. 9.3) sees dark car fronts
     vanish at 25-30 m and retro-reflectors return to 115 m, so the returns here are the
     geometric best case.
 
     References
     ----------
-    Paper Sec. 7 ("Ground Truth") and Sec. 8.1 (lidar benchmark).
+    Paper Sec. 8 ("Ground Truth") and Sec. 9.3 (lidar benchmark).
     """
     points_m, _ = simulate_lidar_labelled(
         scene, rng=rng, origin_m=origin_m, azimuth_fov_deg=azimuth_fov_deg,

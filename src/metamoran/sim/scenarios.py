@@ -1,4 +1,4 @@
-"""Named, seedable scenes mirroring the paper's experiments (Sec. 7-9).
+"""Named, seedable scenes mirroring the paper's experiments (Sec. 8-10).
 
 :func:`make_scene` builds one :class:`~metamoran.sim.scene.Scene` of a scenario;
 ``scene.meta`` records the radar preset it needs (:func:`scene_config`), the site, the
@@ -7,16 +7,16 @@ seed and index. The same ``(name, seed, index)`` always gives the same scene.
 Scenarios (:data:`SCENARIOS`):
 
 ``depth-los`` / ``depth-plos``
-    Paper Sec. 9.1: one car, person or stop sign at 3-58 m in line of sight (or partly
+    Paper Sec. 10.1: one car, person or stop sign at 3-58 m in line of sight (or partly
     hidden behind shopping carts), any orientation, at one of two clutter-rich sites:
     a parking lot (facades, lamp posts, rows of parked cars, a fence, trees,
     bystanders) and a roadside (a long wall and fence, a parked rail car, poles,
     trees). 4.2 cm bins below ~19 m, 11.6 cm to ~52 m, 30 cm beyond.
 ``long-range-static``
-    Sec. 9.3: a parked car at 60-95 m (:data:`LONG_RANGE_STATIC_DISTANCES_M`, 2.5 m
+    Sec. 10.2: a parked car at 60-95 m (:data:`LONG_RANGE_STATIC_DISTANCES_M`, 2.5 m
     steps cycled by index) at a cluttered site (30 cm bins).
 ``long-range-moving``
-    Sec. 9.3: a moving car, person or stop sign at 60-320 m among static clutter about
+    Sec. 10.2: a moving car, person or stop sign at 60-320 m among static clutter about
     20 dB stronger than the target (30 cm bins to ~105 m, 70 cm beyond): class
     ``index % 3`` at distance ``index // 3`` of :data:`LONG_RANGE_MOVING_DISTANCES_M`
     (30 even steps). The grid stops 3 m short of 88 % of ``PRESETS["range-320m"]``'s
@@ -24,11 +24,11 @@ Scenarios (:data:`SCENARIOS`):
     ``distance_m`` overrides are simulated but attenuated by the filter, as on the real
     radar.
 ``radar-only``
-    Sec. 6.2 / 9.5: clutter-free (ground only), 2-20 m, 4.2 cm bins; no camera image.
+    Sec. 7.2 / 10.4: clutter-free (ground only), 2-20 m, 4.2 cm bins; no camera image.
 ``reflectivity``
-    Sec. 8.1: car, person, sign at 10, 20, 30, 40, 50 m, ground only.
+    Sec. 9.1: car, person, sign at 10, 20, 30, 40, 50 m, ground only.
 ``orientation``
-    Sec. 8.2: at 4 m, 7 stop-sign yaws (-45..45 deg) and 8 car yaws (0..315 deg).
+    Sec. 9.2: at 4 m, 7 stop-sign yaws (-45..45 deg) and 8 car yaws (0..315 deg).
 
 The radar stands 1 m above the ground (``ground_z_m = -1``; the paper does not give its
 mounting height, 1 m is a tripod's); camera model and extrinsics are sim-camera's
@@ -77,13 +77,13 @@ GROUND_Z_M = -1.0
 """Radar height above the ground: 1 m (tripod rig; the ground is at z = -1 m)."""
 
 ORIENTATION_SIGN_YAWS_DEG = (-45.0, -30.0, -15.0, 0.0, 15.0, 30.0, 45.0)
-"""The 7 stop-sign orientations of the orientation microbenchmark (paper Sec. 8.2)."""
+"""The 7 stop-sign orientations of the orientation microbenchmark (paper Sec. 9.2)."""
 
 ORIENTATION_CAR_YAWS_DEG = tuple(45.0 * k for k in range(8))
-"""The 8 car orientations of the orientation microbenchmark (paper Sec. 8.2)."""
+"""The 8 car orientations of the orientation microbenchmark (paper Sec. 9.2)."""
 
 REFLECTIVITY_DISTANCES_M = (10.0, 20.0, 30.0, 40.0, 50.0)
-"""Distances of the reflectivity microbenchmark (paper Sec. 8.1)."""
+"""Distances of the reflectivity microbenchmark (paper Sec. 9.1)."""
 
 _LABELS = ("car", "person", "stop sign")
 
@@ -94,7 +94,7 @@ to 88 % of its maximum range (the object's far side must still fall inside)."""
 
 LONG_RANGE_STATIC_DISTANCES_M = tuple(float(d) for d in np.arange(60.0, 95.01, 2.5))
 """Distances of the ``long-range-static`` cars (their centres): 60-95 m in 2.5 m steps,
-cycled by scene index. Paper Sec. 9.3: static cars are "no longer detectable beyond
+cycled by scene index. Paper Sec. 10.2: static cars are "no longer detectable beyond
 90 m", so the grid must reach past 90 m in *depth* (the car's near side, what the paper
 plots against lidar), which sits 1-2.4 m nearer than the centre: a grid ending at a 90 m
 centre tried depths only to ~88 m. 15 points (odd), so the two sites (alternating by
@@ -108,7 +108,7 @@ range (~311 m), inside the IF filter's pass band."""
 LONG_RANGE_MOVING_DISTANCES_M = tuple(
     float(d) for d in np.linspace(60.0, min(320.0, _LONG_RANGE_MOVING_USABLE_M), 30))
 """Distances of the ``long-range-moving`` targets: 30 evenly spaced from 60 m to ~311 m
-(~8.7 m steps; paper Sec. 9.3, detections at 229-305 m). Scene ``index`` has class
+(~8.7 m steps; paper Sec. 10.2, detections at 229-305 m). Scene ``index`` has class
 ``index % 3`` at distance ``index // 3`` (cycled), so 90 scenes put each class at every
 distance once: the farthest detection and the SNR-against-range curve of each class are
 then measured over the whole span, up to its far end, not over 30 random draws whose
@@ -117,7 +117,7 @@ maximum falls short of it."""
 
 def preset_for_range(far_range_m: float) -> str:
     """The paper's range configuration covering an object whose far side is at
-    ``far_range_m`` (Sec. 7: 4.2 cm to 20 m, 11.6 cm to 60 m, 30 cm to 120 m, 60 cm to
+    ``far_range_m`` (Sec. 8, 10.1-10.2: 4.2 cm to 20 m, 11.6 cm to 60 m, 30 cm to 120 m, 60 cm to
     320 m), using each up to 88 % of its maximum range (IF filter)."""
     for name in ("range-20m", "range-60m", "range-120m", "range-320m"):
         if far_range_m <= _USABLE_FRACTION_OF_MAX_RANGE * PRESETS[name].max_range_m:
@@ -338,7 +338,7 @@ def make_scene(
 
     References
     ----------
-    Paper Sec. 7 (test sites, range configurations), Sec. 8 (microbenchmarks), Sec. 9.
+    Paper Sec. 8 (test sites, range configurations), Sec. 9 (microbenchmarks), Sec. 10.
     """
     if name not in SCENARIOS:
         raise ValueError(f"unknown scenario {name!r}; expected one of {', '.join(SCENARIOS)}")
@@ -438,7 +438,7 @@ def _long_range_static(rng, *, index, label, distance_m, yaw_rad, meta) -> Scene
 
 _MOVING_SPEED_MPS = {"car": (5.0, 15.0), "person": (1.0, 1.8), "stop sign": (1.0, 1.8)}
 """Speeds of the moving targets: a car driving 18-54 km/h, a walker, and a sign carried
-at walking pace (paper Sec. 9.3)."""
+at walking pace (paper Sec. 10.2)."""
 
 
 def _long_range_moving(rng, *, index, label, distance_m, yaw_rad, meta) -> Scene:

@@ -4,12 +4,12 @@ Simulated bundles carry a ``segmentation.json`` and a ``mono_depth.npy`` like re
 (CAPTURE_FORMAT.md). Their content is made from the renderer's exact instance map and
 z-depth by the two models here, which reproduce how the paper's networks fail:
 
-* :func:`segmentation_with_errors`: Detectron2-like instance masks (paper Sec. 3.1):
+* :func:`segmentation_with_errors`: Detectron2-like instance masks (paper Sec. 4.1):
   boundary jitter, a random dilation/erosion per mask, small or far objects missed with
   a probability that falls with their pixel area, scores that fall with it too. Masks
   of partly occluded objects cover only the visible part because the render does.
-* :func:`mono_depth_with_errors`: AdaBins-like metric depth (paper Sec. 3.1, Sec. 6,
-  Sec. 8.2): output capped at 80 m (AdaBins' training range), far depths compressed
+* :func:`mono_depth_with_errors`: AdaBins-like metric depth (paper Sec. 4.1, Sec. 6,
+  Sec. 10.1): output capped at 80 m (AdaBins' training range), far depths compressed
   (about 19.5 m error at 60 m), a per-object log-normal scale error, relative depth
   inside an object nearly right, and depth smeared across object edges so that mask
   borders carry foreground/background blends (the outliers Algorithm 2 removes).
@@ -49,22 +49,22 @@ MONO_DEPTH_MODEL_VERSION = 1
 
 ADABINS_MAX_DEPTH_M = 80.0
 """AdaBins' outdoor model predicts depths up to 80 m (its KITTI training range; paper
-Sec. 7 'Baselines', REFERENCE.md §2)."""
+Sec. 8 'Baselines', REFERENCE.md §2)."""
 
 PAPER_MEDIAN_ERROR_M = 6.5
-"""Median monocular (AdaBins) depth error over the paper's suite (Sec. 8.2, Fig. CDF)."""
+"""Median monocular (AdaBins) depth error over the paper's suite (Sec. 10.1, Fig. CDF)."""
 
 PAPER_MEAN_ERROR_M = 8.48
-"""Mean of the same errors (Sec. 8.2); long-tailed, reported here, not fitted."""
+"""Mean of the same errors (Sec. 10.1); long-tailed, reported here, not fitted."""
 
 PAPER_ERROR_AT_60_M = 19.5
-"""About 19.5 m of error for objects 60 m away (paper Sec. 3.1; REFERENCE.md §2)."""
+"""About 19.5 m of error for objects 60 m away (paper Sec. 4.1; REFERENCE.md §2)."""
 
 PAPER_SUITE_DEPTH_RANGE_M = (3.0, 58.0)
-"""Depths of the paper's 146 evaluation samples (Sec. 8.2)."""
+"""Depths of the paper's 146 evaluation samples (Sec. 10.1)."""
 
 PAPER_SUITE_SIZE = 146
-"""Number of depth samples in the paper's evaluation (Sec. 8.2)."""
+"""Number of depth samples in the paper's evaluation (Sec. 10.1)."""
 
 _DATA_FILE = "mono_depth_error_model.json"
 
@@ -166,12 +166,12 @@ def segmentation_with_errors(
     A mask is perturbed through its signed distance function: ``sd + offset + field > 0``
     with a per-mask ``offset`` (dilation/erosion) and a smooth random ``field`` (boundary
     jitter). Occlusion needs no model here: the render already gives the visible part
-    (paper Sec. 6, partial LOS). The score is the detection probability plus noise, so it
+    (paper Sec. 7, partial LOS). The score is the detection probability plus noise, so it
     falls with area as a network's confidence does.
 
     References
     ----------
-    Paper Sec. 3.1 (segmentation front-end) and Sec. 6 (partial occlusion).
+    Paper Sec. 4.1 (segmentation front-end) and Sec. 7 (partial occlusion).
     """
     instance_map = _check_instance_map(instance_map)
     ids, areas = np.unique(instance_map[instance_map > 0], return_counts=True)
@@ -291,7 +291,7 @@ def mono_depth_with_errors(
     -----
     Steps: (1) each object's pixels get ``exp(sigma_log n) c(z_ref) + s (z - z_ref)``
     plus smooth 0.5 % noise: a large per-object offset, but relative depth inside an
-    object nearly right (paper Sec. 3.1/6: "the relative depth variation within an object
+    object nearly right (paper Sec. 1/6: "the relative depth variation within an object
     ... is captured to a sufficient degree of accuracy", Algorithm 2 then only shifts
     it); (2) the
     background gets ``c(z)`` times a smooth log-normal field; (3) within
@@ -302,7 +302,7 @@ def mono_depth_with_errors(
 
     References
     ----------
-    Paper Sec. 3.1, Sec. 6 "Correcting Relative Errors", Sec. 7 "Baselines", Sec. 8.2.
+    Paper Sec. 4.1, Sec. 6 "Correcting Relative Errors", Sec. 8 "Baselines", Sec. 10.1.
     """
     model = load_mono_depth_error_model() if model is None else model
     z_depth_m = np.asarray(z_depth_m, dtype=np.float64)
@@ -455,7 +455,7 @@ def fit_mono_depth_error_model(
             "median_error_m": median_error_m,
             "error_at_60_m": error_at_60_m,
             "suite_depth_range_m": list(suite_depth_range_m),
-            "source": "Metamoran paper Sec. 3.1 (19.5 m at 60 m), Sec. 8.2 (median 6.5 m, "
+            "source": "Metamoran paper Sec. 4.1 (19.5 m at 60 m), Sec. 10.1 (median 6.5 m, "
             "mean 8.48 m over 146 samples, 3-58 m); REFERENCE.md section 2",
         },
         "achieved": {

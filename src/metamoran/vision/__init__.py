@@ -1,4 +1,4 @@
-"""Vision front-end: instance segmentation and monocular metric depth (paper Sec. 3.1).
+"""Vision front-end: instance segmentation and monocular metric depth (paper Sec. 4.1).
 
 Interfaces (:mod:`.base`): ``Segmenter.segment(image_rgb) -> Segmentation`` and
 ``DepthEstimator.estimate(image_rgb) -> float32 H x W metres (NaN unknown)``, on a uint8

@@ -48,7 +48,7 @@ class TransformersDepthEstimator(DepthEstimator):
         return 0.0, 0.0, 1.0, 1.0
 
     def estimate(self, image_rgb: np.ndarray) -> np.ndarray:
-        """Metric depth of one frame (paper Sec. 3.1, "Monocular Depth Estimation").
+        """Metric depth of one frame (paper Sec. 4.1, "Monocular Depth Estimation").
 
         Parameters
         ----------

@@ -5,7 +5,7 @@ Mask2Former and DETR-panoptic both predict, for each of Q object queries, class 
 :class:`QueryPanopticSegmenter` runs such a model and merges the queries into
 non-overlapping instances with the panoptic inference of the reference implementation
 (Detectron2's MaskFormer / Mask2Former ``panoptic_inference``; the paper used a
-Detectron2 panoptic model, Sec. 3.1), on the real-image part of the model input.
+Detectron2 panoptic model, Sec. 4.1), on the real-image part of the model input.
 
 transformers' own ``post_process_panoptic_segmentation`` differs in three ways that
 matter here: it thresholds the *score-weighted* mask probabilities, so a query with a
@@ -79,7 +79,7 @@ class QueryPanopticSegmenter(Segmenter):
         raise NotImplementedError
 
     def segment(self, image_rgb: np.ndarray) -> Segmentation:
-        """Segment one frame into instances (paper Sec. 3.1).
+        """Segment one frame into instances (paper Sec. 4.1).
 
         Parameters
         ----------
@@ -103,7 +103,7 @@ class QueryPanopticSegmenter(Segmenter):
         References
         ----------
         Cheng et al., "Per-Pixel Classification is Not All You Need for Semantic
-        Segmentation" (MaskFormer, NeurIPS 2021), panoptic inference; paper Sec. 3.1.
+        Segmentation" (MaskFormer, NeurIPS 2021), panoptic inference; paper Sec. 4.1.
         """
         image = check_image_rgb(image_rgb)
         torch = import_torch()

@@ -2,9 +2,9 @@
 
 A :class:`Segmenter` turns a camera frame into instance masks with labels in the
 project's vocabulary; a :class:`DepthEstimator` turns it into a metric depth map. The
-pipeline needs both (paper Sec. 3.1, "Image Pre-Processing"): the masks give the angular
+pipeline needs both (paper Sec. 4.1, "Image Pre-Processing"): the masks give the angular
 span of each object of interest and of strong clutter, the depth map the object's
-internal depth variation (its contour, Sec. 4.1).
+internal depth variation (its contour, Sec. 5.1).
 """
 
 from __future__ import annotations

@@ -96,7 +96,7 @@ def segment_capture(capture_dir: str | Path, segmenter: Segmenter) -> Segmentati
 
     References
     ----------
-    Paper Sec. 3.1 ("Image Segmentation"); CAPTURE_FORMAT.md, "segmentation.json".
+    Paper Sec. 4.1 ("Image Segmentation"); CAPTURE_FORMAT.md, "segmentation.json".
     """
     from ..io.segmentation import write_segmentation
 
@@ -130,7 +130,7 @@ def estimate_capture_depth(capture_dir: str | Path, estimator: DepthEstimator) -
 
     References
     ----------
-    Paper Sec. 3.1 ("Monocular Depth Estimation"); CAPTURE_FORMAT.md, "mono_depth.npy".
+    Paper Sec. 4.1 ("Monocular Depth Estimation"); CAPTURE_FORMAT.md, "mono_depth.npy".
     """
     def estimate(image: np.ndarray) -> np.ndarray:
         return check_depth_map(estimator.estimate(image), image.shape[:2])

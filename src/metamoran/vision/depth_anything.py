@@ -4,7 +4,7 @@ References
 ----------
 Yang et al., "Depth Anything V2", NeurIPS 2024; the metric outdoor models are fine-tuned
 on Virtual KITTI to ``max_depth`` = 80 m (REFERENCE.md Sec. 3: no public model reports
-errors beyond 80 m). Paper Sec. 3.1 (the paper used AdaBins, also trained to 80 m).
+errors beyond 80 m). Paper Sec. 4.1 (the paper used AdaBins, also trained to 80 m).
 """
 
 from __future__ import annotations

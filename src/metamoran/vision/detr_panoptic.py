@@ -3,7 +3,7 @@
 References
 ----------
 Carion et al., "End-to-End Object Detection with Transformers", ECCV 2020 (panoptic
-head, Sec. 4.4). Paper Sec. 3.1. Checkpoints such as DETR-ResNet-50-panoptic, saved
+head, Sec. 4.4). Paper Sec. 4.1. Checkpoints such as DETR-ResNet-50-panoptic, saved
 with ``save_pretrained`` to a local directory.
 """
 

@@ -4,7 +4,7 @@ References
 ----------
 Ranftl et al., "Vision Transformers for Dense Prediction", ICCV 2021. The MiDaS-trained
 DPT checkpoints predict relative inverse depth; only a DPT fine-tuned to metric depth
-(e.g. on KITTI, output in metres) fits a metric front-end. Paper Sec. 3.1.
+(e.g. on KITTI, output in metres) fits a metric front-end. Paper Sec. 4.1.
 """
 
 from __future__ import annotations

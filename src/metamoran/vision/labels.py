@@ -45,13 +45,13 @@ Sources: COCO-panoptic stuff classes (``sky-other-merged``, ``road``,
 _SYNONYMS = {
     # Objects of interest. Cityscapes / KITTI have no stop-sign class, only "traffic
     # sign"; the paper's objects of interest are "cars, persons, traffic signs" and its
-    # segmenter was trained on KITTI (Sec. 3.1), so a traffic sign is the sign object.
+    # segmenter was trained on KITTI (Sec. 4.1), so a traffic sign is the sign object.
     "traffic sign": "stop sign",
     "stopsign": "stop sign",
     "rider": "person",
     "pedestrian": "person",
     "automobile": "car",
-    # Strong clutter (Sec. 4.2: "buildings, fences and lamp posts").
+    # Strong clutter (Sec. 5.2: "buildings, fences and lamp posts").
     "house": "building",
     "roof": "building",
     "skyscraper": "building",
@@ -96,7 +96,7 @@ def vocabulary_label(model_label: str) -> str:
 
     References
     ----------
-    Paper Sec. 3.1 (segmentation labels) and Sec. 4.2 (strong reflectors: buildings,
+    Paper Sec. 4.1 (segmentation labels) and Sec. 5.2 (strong reflectors: buildings,
     fences, lamp posts); CAPTURE_FORMAT.md, "segmentation.json".
     """
     label = str(model_label).strip().lower()

@@ -3,7 +3,7 @@
 References
 ----------
 Cheng et al., "Masked-attention Mask Transformer for Universal Image Segmentation",
-CVPR 2022. Paper Sec. 3.1 (the paper used a Detectron2 panoptic model; any COCO- or
+CVPR 2022. Paper Sec. 4.1 (the paper used a Detectron2 panoptic model; any COCO- or
 Cityscapes-panoptic Mask2Former checkpoint saved with ``save_pretrained`` works here).
 """
 

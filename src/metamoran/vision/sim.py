@@ -2,7 +2,7 @@
 
 The simulator knows the truth (which object each pixel sees, and its depth) and
 degrades it the way real front-ends err; the error models live in
-:mod:`metamoran.sim.vision_errors` (paper Sec. 3.1 for the errors a real segmenter and
+:mod:`metamoran.sim.vision_errors` (paper Sec. 4.1 for the errors a real segmenter and
 AdaBins make). These wrappers are constructed with the ground-truth render of the frame, since
 the error models need it, and then answer like any other front-end.
 """

@@ -3,7 +3,7 @@
 References
 ----------
 Bhat et al., "ZoeDepth: Zero-shot Transfer by Combining Relative and Metric Depth",
-2023 (the AdaBins authors; ZoeD-K and ZoeD-NK predict metres). Paper Sec. 3.1.
+2023 (the AdaBins authors; ZoeD-K and ZoeD-NK predict metres). Paper Sec. 4.1.
 """
 
 from __future__ import annotations

@@ -18,7 +18,7 @@ Modules
 
 References
 ----------
-Paper Sec. 8.1-8.2 (microbenchmarks), Sec. 9.1-9.3 and 9.5 (results), Fig. 8-13.
+Paper Sec. 9.1-9.2 (microbenchmarks), Sec. 10.1-10.4 (results), Figs. 9-10 and 12-22.
 """
 
 from __future__ import annotations

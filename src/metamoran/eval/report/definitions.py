@@ -6,14 +6,14 @@ breakdown and the thresholds of "mostly hidden" and "detected".
 from __future__ import annotations
 
 METHODS = ("metamoran", "naive_fusion", "monocular")
-"""Methods compared (paper Sec. 7, "Baselines")."""
+"""Methods compared (paper Sec. 8, "Baselines")."""
 
 METHOD_TITLES = {"metamoran": "Metamoran", "naive_fusion": "naive radar+camera",
                  "monocular": "monocular"}
 
 RANGE_BUCKETS_M = (("0-20 m", 0.0, 20.0), ("20-60 m", 20.0, 60.0), ("60-95 m", 60.0, 95.0))
 """Range buckets of the depth breakdown: the paper's 4.2 cm (0-20 m) and 11.6 cm
-(20-60 m) configurations (Sec. 9.1), plus the long-range static cars (Sec. 9.3)."""
+(20-60 m) configurations (Sec. 10.1), plus the long-range static cars (Sec. 10.2)."""
 
 MOSTLY_HIDDEN_FRACTION = 0.3
 """Objects of which less than this fraction of the radar-visible surface is seen (the

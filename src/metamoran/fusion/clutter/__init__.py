@@ -1,4 +1,4 @@
-"""Clutter suppression by successive cancellation on the raw I/Q (CLEAN), Sec. 4.2.
+"""Clutter suppression by successive cancellation on the raw I/Q (CLEAN), Sec. 5.2.
 
 Each cycle beamforms the residual, picks the strongest eligible peaks, refines each
 below a range bin and a tenth of a degree on the raw samples with the exact
@@ -8,7 +8,7 @@ scatterers) is removed over many cycles; a loop gain below 1 keeps a slightly wr
 component from digging a hole.
 
 The same engine removes reflectors *inside* an object's span that exceed the class's
-received-strength bound (Sec. 4.3, :mod:`metamoran.fusion.weak`).
+received-strength bound (Sec. 5.3, :mod:`metamoran.fusion.weak`).
 
 Modules
 -------
@@ -20,7 +20,7 @@ Modules
 
 References
 ----------
-Paper Sec. 4.2 ("alpha of the template is chosen to be equal to the peak value ...
+Paper Sec. 5.2 ("alpha of the template is chosen to be equal to the peak value ...
 subtracted from the received raw I/Q ... iterate ... until the magnitude of the peaks in
 the angles-of-interest are comparable to the expected magnitude of an object
 reflection"); Hogbom, "Aperture synthesis with a non-regular distribution of

@@ -1,6 +1,6 @@
 """The CLEAN loop: :func:`cancel_clutter` (clutter outside the objects' spans, down to the
 expected strength of an object's reflection) on :func:`cancel_peaks` (each cycle:
-beamform the residual, pick, refine, fit and subtract the strongest peaks), Sec. 4.2.
+beamform the residual, pick, refine, fit and subtract the strongest peaks), Sec. 5.2.
 """
 
 from __future__ import annotations

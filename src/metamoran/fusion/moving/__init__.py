@@ -2,8 +2,8 @@
 
 Static clutter (buildings, poles, parked cars) has zero radial velocity. Removing the
 mean over the loops of a frame deletes it exactly, after which a 2-D range-Doppler
-CFAR finds moving reflectors far weaker than the clutter (paper Sec. 4.3, "moving
-objects", and Sec. 8.2, "Extremely Long Ranges": a car to 305 m, a stop sign to 298 m
+CFAR finds moving reflectors far weaker than the clutter (paper Sec. 5.3, "moving
+objects", and Sec. 10.2, "Extremely Long Ranges": a car to 305 m, a stop sign to 298 m
 and a person to 229 m, about 20 dB below the static clutter).
 
 With 12 TDM chirps per loop the Doppler sampling period is the loop period and the
@@ -20,7 +20,7 @@ the phases and estimates azimuth and elevation.
 
 Modules
 -------
-One file per step of the moving-object chain (paper Sec. 4.3); this package re-exports
+One file per step of the moving-object chain (paper Sec. 5.3); this package re-exports
 the public names, the private step helpers stay in their modules.
 
 ==============  =====================================================================
@@ -62,7 +62,7 @@ the public names, the private step helpers stay in their modules.
 
 References
 ----------
-Paper Sec. 4.3 (Doppler processing of moving objects, camera cueing) and Sec. 8.2.
+Paper Sec. 5.3 (Doppler processing of moving objects, camera cueing) and Sec. 10.2.
 TI, "MIMO Radar" (SWRA554), Sec. 3.2: TDM-MIMO Doppler-induced phase and its
 compensation before angle estimation.
 """

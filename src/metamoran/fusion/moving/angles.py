@@ -3,7 +3,7 @@
 The aliasing integer ``m`` is the one whose TDM correction makes the duplicated virtual
 positions, fed by different TX, coherent (REFERENCE.md §1; TI SWRA554 Sec. 3.2); then
 azimuth from an FFT over the virtual ULA with parabolic refinement and elevation from a
-search over all virtual channels (paper Sec. 4.3).
+search over all virtual channels (paper Sec. 5.3).
 """
 
 from __future__ import annotations

@@ -3,7 +3,7 @@
 Per (Doppler, range) cell and azimuth beam the largest beamformed power over the
 aliasing integers ``m`` (``v = v_measured + 2 m v_max``), the TDM phase of every TX
 corrected per hypothesis (TI SWRA554 Sec. 3.2), and the noise power of one such beam.
-The map the coherent and the Doppler-integrating detectors threshold (paper Sec. 4.3).
+The map the coherent and the Doppler-integrating detectors threshold (paper Sec. 5.3).
 """
 
 from __future__ import annotations

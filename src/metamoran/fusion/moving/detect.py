@@ -1,7 +1,7 @@
 """The moving-object detector: :func:`detect_moving` and its map :func:`detection_map`.
 
 Both detectors (coherent and Doppler-integrating) on the beamformed range-Doppler data
-of one frame, merged (paper Sec. 4.3 and Sec. 8.2); given consecutive frames, the
+of one frame, merged (paper Sec. 5.3 and Sec. 10.2); given consecutive frames, the
 frame-integrating detector (:mod:`.frames`) adds what they miss.
 """
 
@@ -131,7 +131,7 @@ def detect_moving(
     at 0.01 false alarms per frame.
 
     *Doppler-integrating detector*: a walking person's limbs spread its return over
-    ``~2 gait_half_width_mps`` of radial velocity (paper Sec. 4.3 processes
+    ``~2 gait_half_width_mps`` of radial velocity (paper Sec. 5.3 processes
     range-Doppler; a walker is a distributed Doppler target), so no single cell may be
     above ``tau_c``. The normalised per-beam powers are summed over a circular window of
     ``K`` Doppler bins (the whole axis when the window exceeds it), the best (window,
@@ -165,7 +165,7 @@ def detect_moving(
 
     References
     ----------
-    Paper Sec. 4.3 and Sec. 8.2; REFERENCE.md §1 (duplicated virtual positions);
+    Paper Sec. 5.3 and Sec. 10.2; REFERENCE.md §1 (duplicated virtual positions);
     Richards, *Fundamentals of Radar Signal Processing*, Sec. 6.3 (non-coherent
     integration); van Dorp and Groen, "Human walking estimation with radar", IEE Proc.
     Radar Sonar Navig. 150(5), 2003 (limb velocities of a walker).

@@ -9,7 +9,7 @@ frame, ``DIR/range_doppler.png``.
 
 References
 ----------
-Paper Sec. 8.2 ("Extremely Long Ranges") and Fig. "dop_longrange".
+Paper Sec. 10.2 ("Extremely Long Ranges") and Fig. "dop_longrange".
 """
 
 from __future__ import annotations

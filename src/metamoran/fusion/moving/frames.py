@@ -16,7 +16,7 @@ theirs (:data:`MAX_MOVER_SPEED_MPS`, :func:`metamoran.fusion.moving.integrated._
 
 References
 ----------
-Paper Sec. 8.2 (moving objects to 305 m; "given enough signal integration" the long-range
+Paper Sec. 10.2 (moving objects to 305 m; "given enough signal integration" the long-range
 errors should fall); Richards, *Fundamentals of Radar Signal Processing*, Sec. 6.3.
 """
 

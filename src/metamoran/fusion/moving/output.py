@@ -1,7 +1,7 @@
 """Camera cue and ``result.json``: pan/tilt, the ``moving`` list and the pipeline hook.
 
 Detections beyond the camera's useful range cue a pan/tilt/zoom camera (paper
-Sec. 4.3); :func:`moving_objects` is the hook of ``run_pipeline`` and hands the
+Sec. 5.3); :func:`moving_objects` is the hook of ``run_pipeline`` and hands the
 detections to :mod:`metamoran.fusion.association` for camera objects without a depth.
 """
 
@@ -24,7 +24,7 @@ CAMERA_USEFUL_RANGE_M = 80.0
 
 Source: REFERENCE.md §3: the metric monocular depth models (AdaBins, Depth Anything V2
 outdoor) are trained to 80 m and no public model reports error beyond 80 m; objects
-detected farther out get a pan/tilt cue for a zoom camera instead (paper Sec. 4.3).
+detected farther out get a pan/tilt cue for a zoom camera instead (paper Sec. 5.3).
 """
 
 
@@ -48,7 +48,7 @@ def pan_tilt_rad(
 
     References
     ----------
-    Paper Sec. 4.3: Doppler detections cue a pan/tilt/zoom camera.
+    Paper Sec. 5.3: Doppler detections cue a pan/tilt/zoom camera.
     """
     offset = detection.position_m
     if camera_position_m is not None:

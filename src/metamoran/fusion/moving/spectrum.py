@@ -1,4 +1,4 @@
-"""Static-clutter removal and the range-Doppler spectrum of one frame (paper Sec. 4.3).
+"""Static-clutter removal and the range-Doppler spectrum of one frame (paper Sec. 5.3).
 
 The frame's shape is checked against the config and array, then range FFT, removal of
 the mean over loops (static clutter has zero radial velocity, so this deletes it exactly)

@@ -1,4 +1,4 @@
-"""Detection range against distance (the paper's Fig. "dop_longrange", Sec. 8.2).
+"""Detection range against distance (the paper's Fig. "dop_longrange", Sec. 10.2).
 
 :func:`sweep_detection_range` detects a moving target of each class at each range
 over seeds (by default on the simulator's ``long-range-moving`` scenes) and returns
@@ -153,7 +153,7 @@ def sweep_detection_range(
 
     References
     ----------
-    Paper Sec. 8.2 and Fig. "dop_longrange": received signal strength and depth error
+    Paper Sec. 10.2 and Fig. "dop_longrange": received signal strength and depth error
     against range for a moving car, person and stop sign to 320 m.
     """
     ranges_m = np.asarray(ranges_m, dtype=float)

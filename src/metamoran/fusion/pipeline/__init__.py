@@ -34,7 +34,7 @@ stay in their modules.
 
 References
 ----------
-Paper Sec. 4 (Algorithm 1), Sec. 4.2-4.3, Sec. 5 (Algorithm 2), Sec. 6.1.
+Paper Sec. 5 (Algorithm 1), Sec. 5.2-5.3, Sec. 6 (Algorithm 2), Sec. 7.1.
 """
 
 from .options import PipelineOptions

@@ -30,9 +30,9 @@ class PipelineOptions:
     coherent : bool
         Coherent matched filter (trusts monocular relative phases) or non-coherent.
     cancel_clutter : bool
-        Run the Sec. 4.2 cancellation outside the angles of interest.
+        Run the Sec. 5.2 cancellation outside the angles of interest.
     use_weak_bounds : bool
-        Cancel in-span reflectors above the class bound (Sec. 4.3).
+        Cancel in-span reflectors above the class bound (Sec. 5.3).
     weak_bounds : WeakBounds, optional
         Bounds table; default the shipped one.
     min_depth_m, max_depth_m : float
@@ -53,7 +53,7 @@ class PipelineOptions:
         which otherwise out-shine a person at 50 m by 1/R^4. ``None``: search
         everything, as Algorithm 1 literally does.
     radar_only : bool
-        Force the radar-only mode (paper Sec. 6.2) even when the camera is usable.
+        Force the radar-only mode (paper Sec. 7.2) even when the camera is usable.
     size_prior : bool
         Also bound the depth search by the object's class and its mask's azimuth span
         (:func:`metamoran.fusion.size_prior.span_depth_bounds_m`): the window's near end
@@ -64,7 +64,7 @@ class PipelineOptions:
     class_consistency : bool
         Set aside P(d) peaks whose in-span strength is above the class bound or (for an
         object whose mask is not cut by an occluder) more than 20 dB below it
-        (:mod:`metamoran.fusion.consistency`, Sec. 4.3) before the peak choice; needs
+        (:mod:`metamoran.fusion.consistency`, Sec. 5.3) before the peak choice; needs
         the weak bounds.
     span_concentration : bool
         Set aside P(d) peaks whose return is no stronger inside the object's span than

@@ -191,7 +191,7 @@ def _range_object(
 
 
 def _cancel_above_bound(samples, config, channels, spacing, span, bound) -> np.ndarray:
-    """Sec. 4.3: in-span reflectors stronger than the class bound are clutter."""
+    """Sec. 5.3: in-span reflectors stronger than the class bound are clutter."""
 
     def region(heatmap: Heatmap) -> np.ndarray:
         return span.contains(heatmap.azimuth_rad)

@@ -1,4 +1,4 @@
-"""The other reflectors in an object's span (paper Sec. 4.2 and 6.1).
+"""The other reflectors in an object's span (paper Sec. 5.2 and 7.1).
 
 Segmented objects of known class clearly in front of or behind the target are ranged in
 their own window and cancelled (``_known_reflectors_in_span``, ``_cancel_known_reflectors``);
@@ -37,8 +37,8 @@ def _known_reflectors_in_span(
     """Known-class instances overlapping the target's span (plus the CLEAN guard band),
     clearly in front or behind.
 
-    They are strong reflectors the camera has located (Sec. 4.2) whose main lobe the
-    guard band protected from :func:`cancel_clutter`, or known occluders (Sec. 6.1);
+    They are strong reflectors the camera has located (Sec. 5.2) whose main lobe the
+    guard band protected from :func:`cancel_clutter`, or known occluders (Sec. 7.1);
     one at about the target's own monocular depth is left alone (it could be the
     target's own return).
     """
@@ -81,7 +81,7 @@ def _cancel_known_reflectors(
     target: _Target,
     options: PipelineOptions,
 ) -> np.ndarray:
-    """Sec. 4.2 / 6.1: range a known reflector with its own contour and cancel its peaks
+    """Sec. 5.2 / 7.1: range a known reflector with its own contour and cancel its peaks
     (within its own span, at its depth); the target's depth is never touched because
     only reflectors clearly in front of or behind it are passed.
 
@@ -92,7 +92,7 @@ def _cancel_known_reflectors(
     ``_BEHIND_GAP_FRACTION``: inside the target's span the target's main lobe answers
     for its columns (a building seen within a person's span at 10 m was "ranged" at the
     person's depth, 10.5 m, and the person cancelled). The relative order of two masks'
-    monocular depths is what the occlusion reasoning trusts too (Sec. 6.1).
+    monocular depths is what the occlusion reasoning trusts too (Sec. 7.1).
 
     Returns the samples and ``(id, near, far)`` of each reflector ranged and cancelled:
     the depth interval its peaks were cancelled over, metres.
@@ -151,7 +151,7 @@ def _hidden_with_returns_left(occlusion, *, removed: set[int]):
     returns are already gone from P(d): known reflectors ranged and cancelled, unknown
     instances ranged and set to 0.
 
-    The closer-peak rule (Sec. 6.1) guards against taking the return of an instance
+    The closer-peak rule (Sec. 7.1) guards against taking the return of an instance
     the object hides for the object's own; once that return is removed, the rule has
     nothing to guard against, and a closer candidate is only near-range clutter.
     :func:`_returns_removed` counts returns as gone only when the strongest peak left is
@@ -223,7 +223,7 @@ behind" gap of :func:`_known_reflectors_in_span`."""
 
 _UNKNOWN_OCCLUDER_EXTENT_M = 1.0
 """Depth extent credited to an unknown segmented instance behind its ranged front, metres:
-the body of the largest one met (a shopping cart is ~0.8-1.0 m deep, paper Sec. 6.1's
+the body of the largest one met (a shopping cart is ~0.8-1.0 m deep, paper Sec. 7.1's
 example). The monocular offsets of its elevation-0 row (a cart's top rail) are not used:
 they gave ~0.06 m and a peak inside the cart's body was taken for the object."""
 
@@ -311,7 +311,7 @@ def _without_explained(
 
     A return another segmented instance explains is not the object's, in front of it or
     behind it: the camera has located that instance, and the radar has ranged it with its
-    own contour (Sec. 6.1's unknown obstruction, ranged instead of only ordered). ``near_m``
+    own contour (Sec. 7.1's unknown obstruction, ranged instead of only ordered). ``near_m``
     (one range resolution) covers the instance's unresolved front; the interval is then
     widened down the monotone flanks of P(d) falling away from it on both sides (its
     main lobe's skirts, which would otherwise stand as the strongest value left), up to

@@ -113,7 +113,7 @@ def run_pipeline(
 def _cancel_clutter_per_target(samples: np.ndarray, capture: Capture, channels,
                                targets: list[_Target], options: PipelineOptions
                                ) -> list[CleanResult]:
-    """Sec. 4.2 for each target: cancel the strong reflectors outside its span alone.
+    """Sec. 5.2 for each target: cancel the strong reflectors outside its span alone.
 
     Protecting every object's span at once would leave the other objects' returns in
     the residual (and, being the strongest in the protected spans, stop the
@@ -168,7 +168,7 @@ def _calibrated(capture: Capture, cube: np.ndarray) -> np.ndarray:
 
 
 def _camera_failure(capture: Capture) -> str | None:
-    """Why the camera cannot guide the radar (Sec. 6.2), or None when it can.
+    """Why the camera cannot guide the radar (Sec. 7.2), or None when it can.
 
     Missing camera products, or a segmentation with no usable object of interest; the
     reason then names what went wrong with the frame when it can tell (dark, washed

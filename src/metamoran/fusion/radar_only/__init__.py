@@ -1,6 +1,6 @@
 """Radar-only mode: depth, sparse image and car vs person/sign when the camera fails.
 
-Paper Sec. 6.2 ("Vision Impediments"): without camera priors Metamoran only works in
+Paper Sec. 7.2 ("Vision Impediments"): without camera priors Metamoran only works in
 clutter-free scenes at short range (0-20 m). Every CFAR peak of the range-azimuth
 heatmap is then an object's; the peaks close to the strongest reflector form a
 cluster, the tightest range x cross-range box around it gives the object's size, and
@@ -28,7 +28,7 @@ Modules
 
 References
 ----------
-Paper Sec. 6.2 and Sec. 8 ("Vision Impediments": clutter-free, 0-20 m, 4.2 cm
+Paper Sec. 7.2 and Sec. 10.4 ("Vision Impediments": clutter-free, 0-20 m, 4.2 cm
 resolution, car vs person/sign by bounding-box size).
 """
 

@@ -12,7 +12,7 @@ DARK_MEAN_LUMINANCE = 0.08
 """Mean luminance (0-1) below which a frame is too dark to segment.
 
 Chosen for 8-bit frames: 0.08 is about 20/255, a night-time or lens-covered frame;
-an exposed outdoor frame has a mean of 0.2-0.6 (the paper's Sec. 6.2 "poor lighting").
+an exposed outdoor frame has a mean of 0.2-0.6 (the paper's Sec. 7.2 "poor lighting").
 """
 
 BRIGHT_MEAN_LUMINANCE = 0.92
@@ -22,7 +22,7 @@ MIN_RMS_CONTRAST = 0.03
 """RMS contrast (std of luminance, 0-1) below which a frame has no usable structure.
 
 Segmentation fails "if there is no contrast between the object and the background"
-(paper Sec. 6.2); 0.03 is about 8 grey levels of 8 bits, below the texture of any
+(paper Sec. 7.2); 0.03 is about 8 grey levels of 8 bits, below the texture of any
 lit outdoor scene.
 """
 
@@ -62,7 +62,7 @@ def camera_failure_reason(
 
     References
     ----------
-    Paper Sec. 6.2: camera failure from lighting, weather, or no contrast.
+    Paper Sec. 7.2: camera failure from lighting, weather, or no contrast.
     """
     if image is None:
         return "no image"

@@ -132,7 +132,7 @@ def load_radar_only_classifier(path: str | PathLike | None = None) -> RadarOnlyC
 def radar_only_range_m(classifier: RadarOnlyClassifier) -> float:
     """The farthest range the classifier's thresholds were learned for, metres (its last
     bucket's edge; the paper's radar-only mode is for clutter-free scenes at 0-20 m,
-    Sec. 6.2). Beyond it a box of clutter would be labelled by extrapolated thresholds:
+    Sec. 7.2). Beyond it a box of clutter would be labelled by extrapolated thresholds:
     facades and poles at 90 m became "person/sign" objects on ``long-range-moving``
     scenes whose far target the segmentation missed."""
     return float(classifier.range_edges_m[-1])

@@ -142,8 +142,8 @@ def radar_only_objects_from_cube(
 
     References
     ----------
-    Paper Sec. 6.2 (clustering around the strongest reflector, tightest box, range-
-    specific thresholds on length and width) and Sec. 8 ("Vision Impediments").
+    Paper Sec. 7.2 (clustering around the strongest reflector, tightest box, range-
+    specific thresholds on length and width) and Sec. 10.4 ("Vision Impediments").
     """
     power, range_m, azimuth_rad = _range_azimuth_power(
         cube, config, array, n_azimuth_fft=n_azimuth_fft, azimuth_window=azimuth_window

@@ -32,7 +32,7 @@ References
 ----------
 TI mmWave Studio ``4chip_cascade_MIMO_example``: ``readBinFile`` (frame layout),
 ``getValidNumFrames`` (index header), ``Cascade_Capture.lua`` (2 GB rollover).
-Paper Sec. 7 ("Implementation"): raw I/Q from the MMWCAS-RF-EVM with the TDA2 card.
+Paper Sec. 8 ("Implementation and Evaluation"): raw I/Q from the MMWCAS-RF-EVM with the TDA2 card.
 """
 
 from __future__ import annotations

@@ -2,7 +2,7 @@
 
 References
 ----------
-Paper Sec. 3 (angular resolution set by the antennas) and Sec. 7 ("standard radar
+Paper Sec. 3 (angular resolution set by the antennas) and Sec. 8 ("standard radar
 beamforming" of the baselines); Van Trees, *Optimum Array Processing*, Ch. 2.
 """
 

@@ -4,7 +4,7 @@ References
 ----------
 J. Capon, "High-resolution frequency-wavenumber spectrum analysis", Proc. IEEE 57(8),
 1969; Van Trees, *Optimum Array Processing*, Ch. 6 (MVDR, diagonal loading). Used here
-as a higher-resolution option beside the paper's standard beamforming (Sec. 7).
+as a higher-resolution option beside the paper's standard beamforming (Sec. 8).
 """
 
 from __future__ import annotations

@@ -2,8 +2,8 @@
 
 References
 ----------
-Paper Sec. 3 and Sec. 7: 86 virtual azimuth antennas, 1.4 deg resolution; the standard
-beamforming of the paper's baselines (Sec. 7, "Baselines").
+Paper Sec. 3 and Sec. 8: 86 virtual azimuth antennas, 1.4 deg resolution; the standard
+beamforming of the paper's baselines (Sec. 8, "Baselines").
 """
 
 from __future__ import annotations

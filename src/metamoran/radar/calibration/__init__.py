@@ -22,7 +22,7 @@ References
 ----------
 TI mmWave Studio ``4chip_cascade_MIMO_example``: ``genCalibrationMatrixCascade``
 (``dataPath.m``, ``radar_fft_find_peak.m``) and ``calibrationCascade`` (``datapath.m``);
-REFERENCE.md §1 ("Channel calibration"). Paper Sec. 7, "Calibration": the radar is
+REFERENCE.md §1 ("Channel calibration"). Paper Sec. 8, "Calibration": the radar is
 calibrated with a corner reflector at 5 m as described in TI's cascade user guide.
 """
 

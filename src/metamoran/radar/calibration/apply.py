@@ -66,7 +66,7 @@ def apply_calibration(
 
     References
     ----------
-    TI ``calibrationCascade/datapath.m``; REFERENCE.md §1; paper Sec. 7.
+    TI ``calibrationCascade/datapath.m``; REFERENCE.md §1; paper Sec. 8.
     """
     cube = _check_cube(cube, n_samples=config.n_samples)
     correction = calibration_correction(

@@ -197,7 +197,7 @@ def estimate_calibration(
     References
     ----------
     TI ``genCalibrationMatrixCascade`` (``dataPath.m``, ``radar_fft_find_peak.m``);
-    REFERENCE.md §1; paper Sec. 7 ("Calibration").
+    REFERENCE.md §1; paper Sec. 8 ("Calibration").
     """
     cube = _check_cube(cube, n_samples=config.n_samples)
     n_samples = cube.shape[3]

@@ -16,7 +16,8 @@ TI, "Programming Chirp Parameters in TI Radar Devices" (SWRA553), Sec. 2-3: rang
 resolution c / (2 B) with B the *sampled* bandwidth, complex-baseband maximum range
 c fs / (2 S), velocity resolution lambda / (2 N T_loop) and maximum velocity
 lambda / (4 T_loop) for a TDM-MIMO loop of period T_loop.
-Paper Sec. 7 ("Implementation"): the four range configurations of the evaluation.
+Paper Sec. 8 ("Implementation and Evaluation") and Sec. 10.1-10.2:
+the four range configurations of the evaluation.
 """
 
 from __future__ import annotations

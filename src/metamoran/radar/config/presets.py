@@ -1,5 +1,5 @@
 """Named configurations (:data:`PRESETS`, :func:`preset`): TI's default cascade profile and
-the paper's four range buckets (Sec. 7).
+the paper's four range buckets (Sec. 8, 10.1-10.2).
 """
 
 from __future__ import annotations
@@ -45,7 +45,7 @@ PRESETS: dict[str, RadarConfig] = {
         ramp_end_time_s=40e-6,
         frame_period_s=0.1,
     ),
-    # Paper Sec. 7: the four range/resolution buckets, at most 512 complex samples
+    # Paper Sec. 8, 10.1-10.2: the four range/resolution buckets, at most 512 complex samples
     # (the TDA2 capture card's limit). Resolution c/(2B), max range n * resolution.
     # 4.19 cm, 21.5 m
     "range-20m": _preset(slope_hz_per_s=70e12, sample_rate_hz=10e6, n_samples=512),

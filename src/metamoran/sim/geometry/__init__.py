@@ -11,7 +11,7 @@ heading ``yaw_rad`` points along ``(sin yaw, cos yaw, 0)``; ``yaw_rad = 0`` poin
 straight away from the radar (+y), positive yaw turns towards +x.
 
 The composite builders (:func:`car_surfaces`, :func:`person_surfaces`, ...) return
-tuples of primitives with the dimensions of the paper's objects (Sec. 7: car, person,
+tuples of primitives with the dimensions of the paper's objects (Sec. 8: car, person,
 0.762 m stop sign, carts as occluders; buildings, fences and lamp posts as clutter).
 
 Modules

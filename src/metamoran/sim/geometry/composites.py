@@ -1,5 +1,5 @@
 """The composite objects of the simulator, as tuples of primitives with the
-dimensions of the paper's objects (Sec. 7): :func:`car_surfaces`, :func:`person_surfaces`,
+dimensions of the paper's objects (Sec. 8): :func:`car_surfaces`, :func:`person_surfaces`,
 :func:`stop_sign_surfaces`, :func:`cart_surfaces` (the partial occluder) and the clutter
 (:func:`facade_surfaces`, :func:`fence_surfaces`, :func:`lamp_post_surfaces`,
 :func:`tree_surfaces`).
@@ -105,7 +105,7 @@ def stop_sign_surfaces(
     pole_radius_m: float = 0.03,
 ) -> tuple:
     """A stop sign: octagonal plate of ``across_flats_m`` (0.762 m, as in the paper, Sec.
-    7) whose bottom edge is ``mounting_height_m`` (2.1 m, MUTCD 2A.18 urban minimum)
+    9.1) whose bottom edge is ``mounting_height_m`` (2.1 m, MUTCD 2A.18 urban minimum)
     above the ground, on a round pole.
 
     ``yaw_rad = 0`` turns the face towards the radar (face normal −y); positive yaw
@@ -197,7 +197,7 @@ def cart_surfaces(
     base_m: object, yaw_rad: float = 0.0, *, length_m: float = 0.9, width_m: float = 0.55,
     height_m: float = 1.0,
 ) -> tuple:
-    """A shopping cart (the paper's partial occluder, Sec. 6): basket box on four legs
+    """A shopping cart (the paper's partial occluder, Sec. 7): basket box on four legs
     and a handle bar. ``base_m`` is the footprint centre on the ground."""
     base = _ground_point(base_m)
     heading = heading_vector(yaw_rad)

@@ -30,7 +30,7 @@ def surface_points(primitives: tuple | list, spacing_m: float) -> SurfaceSamples
 
     Notes
     -----
-    The radar simulator places scattering centres on these points (paper Sec. 4.1
+    The radar simulator places scattering centres on these points (paper Sec. 5.1
     models an object as a set of reflectors on its visible surface). The points of
     :func:`surface_points_by_primitive`, concatenated in primitive order.
     """

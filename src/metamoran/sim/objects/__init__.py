@@ -38,7 +38,7 @@ centres: wheel housings, corners, panels); Schuler et al., "Extraction of virtua
 scattering centers of vehicles by ray-tracing simulations", IEEE TAP 2008;
 Chen, *The Micro-Doppler Effect in Radar* (2011), ch. 4 (walking-human kinematics);
 Nathanson, *Radar Design Principles*, constant-gamma clutter sigma0 = gamma sin(psi).
-Paper Sec. 7 (objects, clutter sources of the test sites).
+Paper Sec. 8 (objects, clutter sources of the test sites).
 """
 
 from __future__ import annotations

@@ -265,7 +265,7 @@ def make_cart(
     rng: np.random.Generator,
     color_rgb: tuple[float, float, float] = (0.7, 0.7, 0.72),
 ) -> SceneObject:
-    """A shopping cart (label ``cart``), the paper's partial occluder (Sec. 6.1).
+    """A shopping cart (label ``cart``), the paper's partial occluder (Sec. 7.1).
 
     Wire-mesh basket (diffuse -8 dB), legs and handle (PO cylinders / lobes). For radar
     occlusion a cart is partly transparent: see ``OCCLUSION_LOSS_DB_BY_LABEL`` in

@@ -35,7 +35,7 @@ def make_stop_sign(
     yaw_rad : float
         0 turns the face towards the radar (sim-camera's convention).
     velocity_mps : array_like, optional
-        A carried or wheeled sign (paper Sec. 8.3); zero by default.
+        A carried or wheeled sign (paper Sec. 10.2); zero by default.
     wavelength_m : float
         Radar wavelength.
     rng : numpy.random.Generator

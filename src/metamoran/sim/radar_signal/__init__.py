@@ -41,7 +41,7 @@ stay in their modules.
 References
 ----------
 REFERENCE.md §1 (IF convention, TDM order, channel calibration); paper Sec. 3 (FMCW
-primer), Sec. 8.3 (long range with Doppler).
+primer), Sec. 10.2 (long range with Doppler).
 """
 
 from .frames import simulate_frames

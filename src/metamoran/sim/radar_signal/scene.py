@@ -40,7 +40,7 @@ def radar_occlusion_factor(
     ``tolerance_m`` before the scatterer loses half the two-way loss of what it hit
     (``OCCLUSION_LOSS_DB_BY_LABEL``, else ``occlusion_loss_db``), so a scatterer hidden
     on both legs is that loss down in power. Hidden scatterers are attenuated, not
-    deleted: mmWaves diffract around edges and pass thin mesh/foliage (paper Sec. 6.1
+    deleted: mmWaves diffract around edges and pass thin mesh/foliage (paper Sec. 7.1
     relies on the residual return of partly occluded objects).
     """
     from ..geometry import cast_rays

@@ -40,7 +40,7 @@ E. Knott, J. Shaeffer, M. Tuley, *Radar Cross Section*, 2nd ed., ch. 5-6 (PO fla
 sigma = 4 pi A^2 / lambda^2 sinc^2, cylinder 2 pi a L^2 / lambda, GO specular
 pi R1 R2, roughness (Ruze) loss exp(-(4 pi h cos(theta) / lambda)^2)).
 F. Ulaby, M. C. Dobson, *Handbook of Radar Scattering Statistics for Terrain* (sigma0).
-Paper Sec. 4.1 (objects as sets of reflectors on their surfaces) and Sec. 8.1-8.2
+Paper Sec. 5.1 (objects as sets of reflectors on their surfaces) and Sec. 9.1-9.2
 (reflectivity and orientation microbenchmarks the models are checked against).
 """
 
