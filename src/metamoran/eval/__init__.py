@@ -6,4 +6,5 @@
 ``suite``    the ``paper`` suite (about 400 scenes) and stratified subsets
 ``scene``    how one scene is simulated/loaded, run and scored
 ``report``   ``results.json``, figures and ``report.md`` side by side with the paper
+``figures``  the report's figures, mirroring the paper's (matplotlib, Agg backend)
 """

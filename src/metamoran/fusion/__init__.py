@@ -34,5 +34,13 @@ Stages and modules (paper sections in brackets):
 ``suite``              suite numbers against truth and lidar; bounds fitting
 ``moving``             Doppler detection of moving objects (hook of ``run_pipeline``),
                        one file per step, ``moving.figures`` [Sec. 5.3, 10.2]
+``association``        moving detections matched to camera instances by azimuth
+                       overlap; Doppler depth when the static path fails [Sec. 5.3]
+``consistency``        P(d) peaks kept only where the received strength fits the class
+                       at that depth (weak bounds) [Sec. 5.3, 9.1]
+``radar_only``         radar-only mode when the camera fails: CFAR, DBSCAN, box,
+                       range-bucketed car vs person/sign, one file per step [Sec. 7.2]
+``radar_only_fit``     learns the radar-only classifier's thresholds from labelled
+                       simulated captures (``data/radar_only_classifier.json``)
 =====================  ===============================================================
 """

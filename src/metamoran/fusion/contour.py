@@ -31,6 +31,10 @@ on a 6 m sign against a 60 m background that is still ~1.6 m for one pixel, but 
 per-column median of the band and the cross-column outlier test remove it."""
 
 _DEFAULT_EXTENT_M = 3.0
+"""Depth extent, metres, for a label not in :data:`CLASS_EXTENT_M`: between a person's
+and a car's (a project choice, no paper number; the pipeline ranges only those three
+classes)."""
+
 _MAD_TO_SIGMA = 1.4826  # median absolute deviation -> standard deviation of a Gaussian
 
 

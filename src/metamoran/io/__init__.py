@@ -25,6 +25,10 @@ assemble
     bundle``).
 radar_calibration
     ``radar_calibration.json`` (owned by the calibration area).
+json_fields
+    JSON reading and field checks the readers share (``read_json``,
+    ``read_json_object``, ``float_array``, ``check_rotation``), each failure an
+    :class:`~metamoran.errors.InputError` naming the file and the JSON location.
 run_record
     ``run.json`` beside a run's result: a key over the capture files, options and code
     (``run_record``, ``recorded_key``, ``write_run_record``; ``metamoran run --resume``).

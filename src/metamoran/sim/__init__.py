@@ -27,5 +27,5 @@ Map of the package (radar side: sim-radar; camera side: sim-camera):
   writes one capture bundle (MMWCAS files + ``*.mmwave.json``, image, segmentation,
   mono depth, lidar, truth) via :mod:`metamoran.io.bundle`.
 
-CLI: ``metamoran simulate SCENARIO --out DIR [--seed N] [--count K]``.
+CLI: ``metamoran simulate SCENARIO --out DIR [--seed N] [--count K] [--frames F]``.
 """

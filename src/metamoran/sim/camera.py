@@ -51,10 +51,25 @@ _UNDISTORT_CRITERIA = (cv2.TERM_CRITERIA_COUNT | cv2.TERM_CRITERIA_EPS, 30, 1e-9
 """Iterate the undistortion to convergence (OpenCV's default is 5 fixed iterations)."""
 
 _SKY_ZENITH_RGB = np.array([0.33, 0.52, 0.84])
+"""RGB (0-1) of the sky overhead (a rendering choice of this project, for a readable
+image; no camera measurement behind it). The sky is a vertical gradient to
+:data:`_SKY_HORIZON_RGB`."""
+
 _SKY_HORIZON_RGB = np.array([0.80, 0.86, 0.93])
+"""RGB (0-1) of the sky at the horizon, also the colour distant surfaces fade to
+(:data:`_HAZE_DISTANCE_M`); a rendering choice."""
+
 _GROUND_RGB = np.array([0.42, 0.41, 0.40])
+"""Albedo of the ground (grey asphalt; a rendering choice)."""
+
 _AMBIENT = 0.35
+"""Lambertian shading: the ambient share of a surface's albedo (light from the sky
+hemisphere; dimensionless, a rendering choice with :data:`_DIFFUSE`)."""
+
 _DIFFUSE = 0.75
+"""Lambertian shading: the weight of the sunlit term (``max(0, n . sun)``, zero in a cast
+shadow) on a surface's albedo (dimensionless, a rendering choice with :data:`_AMBIENT`)."""
+
 _HAZE_DISTANCE_M = 1500.0
 """Aerial perspective: contrast falls by 1/e over this distance (clear day, ~5 km
 visibility by Koschmieder's 3.9 / extinction)."""

@@ -74,7 +74,8 @@ SCENARIOS = (
 """Scenario names accepted by :func:`make_scene` and ``metamoran simulate``."""
 
 GROUND_Z_M = -1.0
-"""Radar height above the ground: 1 m (tripod rig; the ground is at z = -1 m)."""
+"""Radar height above the ground: 1 m, so the ground is at z = -1 m (an assumption of this
+project, a tripod rig: neither the paper nor REFERENCE.md gives the radar's height)."""
 
 ORIENTATION_SIGN_YAWS_DEG = (-45.0, -30.0, -15.0, 0.0, 15.0, 30.0, 45.0)
 """The 7 stop-sign orientations of the orientation microbenchmark (paper Sec. 9.2)."""

@@ -13,12 +13,12 @@ from ..scene import SceneObject
 from .assembly import _UP, _assemble, _diffuse_by_primitive, _horizontal_range_m, _velocity
 from .materials import _CLOTHING_SIGMA0, SKIN_REFLECTIVITY
 
-_TORSO_SWAY = 0.14
+_TORSO_SWAY_FRACTION = 0.14
 """Torso velocity swing of a walker, as a fraction of the walking speed: +-0.2 m/s at
 1.4 m/s (van Dorp and Groen, "Human walking estimation with radar", IEE Proc. Radar
 Sonar Navig. 150(5), 2003), twice per gait cycle."""
 
-_HIP_HEIGHT = 0.49
+_HIP_HEIGHT_FRACTION = 0.49
 """Hip (thigh) height as a fraction of body height: the legs of
 :func:`metamoran.sim.geometry.person_surfaces`."""
 
@@ -113,9 +113,9 @@ def make_person(
     # segments of person_surfaces: leg, leg, torso, arm, arm, neck, head
     vertical_radius_m = [1.0, 1.0, 0.5, 1.0, 1.0, 0.3, None]
     # (c, h) of each segment's sway, velocity v (1 + c sin(h theta(t))) (see Notes)
-    sway = [(0.8, 1), (-0.8, 1), (_TORSO_SWAY, 2), (-0.5, 1), (0.5, 1), (_TORSO_SWAY, 2),
-            (_TORSO_SWAY, 2)]
-    gait_rate = (gait_rate_rad_per_s(speed_mps, hip_height_m=_HIP_HEIGHT * height_m)
+    torso = (_TORSO_SWAY_FRACTION, 2)
+    sway = [(0.8, 1), (-0.8, 1), torso, (-0.5, 1), (0.5, 1), torso, torso]
+    gait_rate = (gait_rate_rad_per_s(speed_mps, hip_height_m=_HIP_HEIGHT_FRACTION * height_m)
                  if speed_mps > 0 else 0.0)
     segments = []
     for cylinder, r_v in zip(primitives, vertical_radius_m, strict=True):
