@@ -372,16 +372,25 @@ def test_a_confident_static_depth_or_a_detection_outside_the_window_is_kept():
 
 
 def test_one_mover_several_doppler_lines_is_taken_by_one_object():
-    from metamoran.fusion.association import mover_groups
+    from metamoran.fusion.moving import mover_groups
 
     walker = [_det(50.0, 2.0, snr_db=20.0), _det(50.4, 2.3, snr_db=18.0),
               _det(49.8, 1.9, snr_db=15.0)]
-    assert len(set(mover_groups(walker))) == 1
-    assert len(set(mover_groups([*walker, _det(60.0, 2.0)]))) == 2
-    first = ObjectResult(1, "person", "not_found", azimuth_deg=(1.5, 2.5))
-    second = ObjectResult(2, "car", "not_found", azimuth_deg=(1.0, 3.5))
-    applied = apply_doppler_depths([first, second], walker)
+    movers = mover_groups(walker, CONFIG_320M, ARRAY)
+    assert len(set(movers)) == 1
+    assert len(set(mover_groups([*walker, _det(60.0, 2.0)], CONFIG_320M, ARRAY))) == 2
+
+    def objects():
+        return [ObjectResult(1, "person", "not_found", azimuth_deg=(1.5, 2.5)),
+                ObjectResult(2, "car", "not_found", azimuth_deg=(1.0, 3.5))]
+
+    first, second = objects()
+    applied = apply_doppler_depths([first, second], walker, movers=movers)
     assert len(applied) == 1 and [first.status, second.status].count("ok") == 1
+    first, second = objects()  # without the movers each line is a mover of its own
+    assert len(apply_doppler_depths([first, second], walker)) == 2
+    with pytest.raises(ValueError, match="movers has 2 entries for 3 detections"):
+        apply_doppler_depths(objects(), walker, movers=movers[:2])
 
 
 @pytest.mark.slow

@@ -28,7 +28,6 @@ __all__ = [
     "MovingMatch",
     "azimuth_half_beamwidth_rad",
     "associate_moving",
-    "mover_groups",
     "doppler_depth_note",
     "apply_doppler_depths",
     "DOPPLER_DEPTH_CONFIDENCE",
@@ -66,6 +65,7 @@ def associate_moving(
     expected_depth_m: Sequence[float | None] | None = None,
     depth_tolerance: float = 0.5,
     depth_windows_m: Sequence[tuple[float, float] | None] | None = None,
+    movers: Sequence[int] | None = None,
 ) -> list[MovingMatch]:
     """Match moving detections to instances whose azimuth spans they overlap.
 
@@ -90,20 +90,26 @@ def associate_moving(
     depth_windows_m : sequence of (float, float) or None, optional
         Per instance, the depths it may lie at (its search window): a detection whose
         range is outside is not matched to it.
+    movers : sequence of int, optional
+        The mover of each detection
+        (:func:`metamoran.fusion.moving.groups.mover_groups`, the ``mover`` of
+        ``result.json``); default: each detection its own.
 
     Returns
     -------
     list of MovingMatch
         At most one detection per instance and one instance per detection; pairs are
         taken greedily, largest angular overlap first, then highest SNR. A detection
-        taken also uses up the others of its mover (:func:`mover_groups`: a walker's
-        limbs give several Doppler lines at one range and azimuth), so a second
-        instance cannot take another line of the same mover.
+        taken also uses up the others of its mover (a walker's limbs give several
+        Doppler lines at one range and azimuth), so a second instance cannot take
+        another line of the same mover.
     """
     for name, per_span in (("expected_depth_m", expected_depth_m),
                            ("depth_windows_m", depth_windows_m)):
         if per_span is not None and len(per_span) != len(spans_rad):
             raise ValueError(f"{name} has {len(per_span)} entries for {len(spans_rad)} spans")
+    if movers is not None and len(movers) != len(detections):
+        raise ValueError(f"movers has {len(movers)} entries for {len(detections)} detections")
     candidates = []
     for i, (low, high) in enumerate(spans_rad):
         if not low <= high:
@@ -126,7 +132,7 @@ def associate_moving(
                     continue
             candidates.append((depth_gap, -overlap, -det.snr_db, i, j, overlap))
     candidates.sort()
-    group = mover_groups(detections, half_beamwidth_rad=half_beamwidth_rad)
+    group = list(range(len(detections))) if movers is None else list(movers)
     used_instances, used_groups, matches = set(), set(), []
     for *_, i, j, overlap in candidates:
         if i in used_instances or group[j] in used_groups:
@@ -135,32 +141,6 @@ def associate_moving(
         used_groups.add(group[j])
         matches.append(MovingMatch(instance_index=i, detection_index=j, overlap_rad=overlap))
     return sorted(matches, key=lambda m: m.instance_index)
-
-
-MOVER_RANGE_EXTENT_M = 2.5
-"""Detections this close in range (and within two half beamwidths in azimuth) are one
-mover's: half a car's length, over which its wheels and body give separate Doppler
-lines (the evaluation's ``MOVING_DEPTH_EXTENT_M`` for a car)."""
-
-
-def mover_groups(detections: Sequence[MovingDetection], *,
-                 half_beamwidth_rad: float = math.radians(0.7)) -> list[int]:
-    """Group label of each detection: the connected components of "within
-    :data:`MOVER_RANGE_EXTENT_M` in range and two half beamwidths in azimuth"."""
-    labels = list(range(len(detections)))
-
-    def root(k: int) -> int:
-        while labels[k] != k:
-            k = labels[k]
-        return k
-
-    for a, first in enumerate(detections):
-        for b in range(a + 1, len(detections)):
-            second = detections[b]
-            if (abs(first.range_m - second.range_m) <= MOVER_RANGE_EXTENT_M
-                    and abs(first.azimuth_rad - second.azimuth_rad) <= 2 * half_beamwidth_rad):
-                labels[root(b)] = root(a)
-    return [root(k) for k in range(len(detections))]
 
 
 def _overlap(a: tuple[float, float], b: tuple[float, float]) -> float:
@@ -207,6 +187,7 @@ def apply_doppler_depths(
     *,
     half_beamwidth_rad: float = math.radians(0.7),
     static_confidence_kept: float = STATIC_CONFIDENCE_KEPT,
+    movers: Sequence[int] | None = None,
 ) -> list[MovingMatch]:
     """Give camera objects with a moving detection in their span its Doppler depth.
 
@@ -225,6 +206,8 @@ def apply_doppler_depths(
     static_confidence_kept : float
         See :data:`STATIC_CONFIDENCE_KEPT` (1.01: every static depth may be replaced;
         0: only objects without one, the rule before session 8).
+    movers : sequence of int, optional
+        See :func:`associate_moving`.
 
     Returns
     -------
@@ -258,7 +241,8 @@ def apply_doppler_depths(
         detections, spans, half_beamwidth_rad=half_beamwidth_rad,
         expected_depth_m=[objects[i].monocular_depth_m for i in candidates],
         depth_tolerance=math.inf,
-        depth_windows_m=[objects[i].diagnostics.get("search_window_m") for i in candidates])
+        depth_windows_m=[objects[i].diagnostics.get("search_window_m") for i in candidates],
+        movers=movers)
     applied = []
     for match in matches:
         index = candidates[match.instance_index]

@@ -121,7 +121,8 @@ def moving_objects(
         The camera objects of a fusion run. Those without a depth (status
         ``not_found``) whose azimuth span overlaps a moving detection get the
         detection's range as depth, status ``ok`` and a note
-        (:func:`metamoran.fusion.association.apply_doppler_depths`); changed in place.
+        (:func:`metamoran.fusion.association.apply_doppler_depths`, one object per
+        mover); changed in place.
     camera_useful_range_m : float
         Detections beyond this range carry a pan/tilt cue (:func:`moving_to_json`).
     **detect_options
@@ -136,10 +137,11 @@ def moving_objects(
     """
     cube = capture.radar_cube() if cube is None else cube
     detections = detect_moving(cube, capture.config, capture.array, **detect_options)
+    movers = mover_groups(detections, capture.config, capture.array)
     if objects:
         from ..association import apply_doppler_depths
 
-        apply_doppler_depths(objects, detections)
+        apply_doppler_depths(objects, detections, movers=movers)
     camera_position_m = None
     if capture.extrinsics is not None:
         camera_position_m = capture.extrinsics.translation_m
@@ -147,5 +149,5 @@ def moving_objects(
         detections,
         camera_useful_range_m=camera_useful_range_m,
         camera_position_m=camera_position_m,
-        movers=mover_groups(detections, capture.config, capture.array),
+        movers=movers,
     )
