@@ -78,3 +78,25 @@ def test_simulate_depth_scene_has_camera_lidar_and_truth(tmp_path, capsys):
 def test_simulate_refuses_unknown_scenario(tmp_path, capsys):
     assert main(["simulate", "bogus", "--out", str(tmp_path)]) == 2
     assert "bogus" in capsys.readouterr().err
+
+
+def test_simulate_replaces_a_bundle_but_never_a_folder_holding_other_files(tmp_path, capsys):
+    args = ["simulate", "radar-only", "--out", str(tmp_path), "--seed", "3", "--count", "2"]
+    assert main(args) == 0  # and again: the same bundles are replaced
+    first = tmp_path / "radar-only_3_0"
+    manifest = (first / "capture.json").stat().st_ino
+    assert main(args) == 0
+    assert (first / "capture.json").stat().st_ino != manifest
+    second = tmp_path / "radar-only_3_1"
+    (second / "notes.txt").write_text("mine")
+    (second / "result.json").write_text("{}")
+    before = {p.name: p.stat().st_ino for p in first.iterdir()}
+    capsys.readouterr()
+    assert main(args) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert err == [f"metamoran: error: {second}: existing folder of the bundle (expected "
+                   "absent or only a capture bundle's files (it is replaced), found also "
+                   "notes.txt, result.json: move them or write the bundle elsewhere)"]
+    assert {p.name: p.stat().st_ino for p in first.iterdir()} == before  # checked first
+    assert (second / "notes.txt").read_text() == "mine"
+    assert load_capture(second).truth is not None

@@ -155,6 +155,12 @@ def test_writing_over_a_bundle_replaces_it_whole(tmp_path):
     assert sorted(p.name for p in (tmp_path / "cap").iterdir()) == ["capture.json", "radar"]
     assert load_capture(tmp_path / "cap").frames.n_frames == 3
     assert [p.name for p in tmp_path.iterdir()] == ["cap"]
+    (tmp_path / "cap" / "result.json").write_text("{}")  # not a bundle's: not replaced
+    with pytest.raises(InputError, match=r"cap: existing folder of the bundle .*found also "
+                                         r"result\.json"):
+        write_capture_bundle(tmp_path / "cap", config=CONFIG, frames=_frames(2))
+    assert load_capture(tmp_path / "cap").frames.n_frames == 3
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["cap"]
 
 
 def test_radar_config_beside_a_folder_overrides_its_mmwave_json(tmp_path):

@@ -30,19 +30,23 @@ def command(scenario: str, out_dir: Path, seed: int, count: int, n_frames: int) 
     Each bundle holds the MMWCAS radar files with their *.mmwave.json, the camera image,
     segmentation.json, mono_depth.npy, lidar.npy and truth.json (radar-only scenes
     have no camera products). Scenarios: depth-los, depth-plos (carts as occluders),
-    long-range-static, long-range-moving, radar-only, reflectivity, orientation.
+    long-range-static, long-range-moving, radar-only, reflectivity, orientation. A
+    bundle already there is replaced, unless its folder holds other files too.
     """
     from tqdm import tqdm
 
+    from ..io.bundle import check_bundle_replaceable
     from ..sim.bundle import simulate_capture
 
+    bundles = [out_dir / f"{scenario}_{seed}_{index}" for index in range(count)]
+    for bundle in bundles:  # all of them before the first is simulated
+        check_bundle_replaceable(bundle)
     out_dir.mkdir(parents=True, exist_ok=True)
-    indices = range(count)
-    progress = tqdm(indices, desc=f"simulate {scenario}", unit="scene",
+    progress = tqdm(range(count), desc=f"simulate {scenario}", unit="scene",
                     disable=count <= 1, file=sys.stderr)
     for index in progress:
-        path = simulate_capture(scenario, out_dir / f"{scenario}_{seed}_{index}", seed=seed,
-                                index=index, n_frames=n_frames)
+        path = simulate_capture(scenario, bundles[index], seed=seed, index=index,
+                                n_frames=n_frames)
         if count <= 1:
             click.echo(str(path))
     if count > 1:

@@ -42,6 +42,46 @@ FILE_NAMES = {
 }
 """File names inside a bundle (CAPTURE_FORMAT.md, "Capture directory")."""
 
+MANIFEST_NAME = "capture.json"
+"""The bundle's manifest (CAPTURE_FORMAT.md)."""
+
+
+def check_bundle_replaceable(out_dir: str | PathLike) -> Path:
+    """Check, before any work, that writing a bundle to ``out_dir`` loses nothing.
+
+    An absent or empty folder, or one holding only a bundle's own files
+    (:data:`FILE_NAMES`, ``capture.json``: an earlier bundle there, e.g. the same scene
+    simulated again), may be replaced. Anything else in it (a user's notes, the
+    ``result.json`` and figures of ``metamoran run CAPTURE --out CAPTURE``) would be
+    lost with the folder, so it is refused.
+
+    Returns
+    -------
+    Path
+        ``out_dir`` made absolute (:func:`~metamoran.io.atomic.check_output_directory`).
+
+    Raises
+    ------
+    InputError
+        If ``out_dir`` holds files that are not a bundle's, naming them; or as
+        :func:`~metamoran.io.atomic.check_output_directory`.
+    """
+    from ..errors import InputError
+    from .atomic import check_output_directory
+
+    final = check_output_directory(out_dir)
+    if not final.is_dir():
+        return final
+    own = {*FILE_NAMES.values(), MANIFEST_NAME}
+    foreign = sorted(entry.name for entry in final.iterdir() if entry.name not in own)
+    if foreign:
+        shown = ", ".join(foreign[:4]) + (f", ... ({len(foreign)} in all)"
+                                          if len(foreign) > 4 else "")
+        raise InputError(final, "existing folder of the bundle", expected="absent or only "
+                         "a capture bundle's files (it is replaced)",
+                         found=f"also {shown}: move them or write the bundle elsewhere")
+    return final
+
 
 def truth_json_dict(truth: Sequence[ObjectTruth]) -> dict:
     """The ``truth.json`` document; each object's ``extra`` keys are written beside the
@@ -191,7 +231,8 @@ def write_capture_bundle(
     Parameters
     ----------
     out_dir : path-like
-        The bundle directory; replaced only once the new bundle is complete.
+        The bundle directory; replaced only once the new bundle is complete, and only
+        when it holds nothing but a bundle's files (:func:`check_bundle_replaceable`).
     config : RadarConfig
         The radar configuration.
     frames : ndarray or tuple
@@ -251,7 +292,8 @@ def write_capture_bundle(
         has_lidar=lidar_m is not None, has_truth=truth is not None,
         has_calibration=calibration is not None,
     )
-    validate_json(manifest, "capture", path=out_dir / "capture.json")
+    validate_json(manifest, "capture", path=out_dir / MANIFEST_NAME)
+    check_bundle_replaceable(out_dir)
     with atomic_directory(out_dir) as tmp:
         if adc_npy:
             cube = _adc_cube_in_slot_order(frames, config, array or mmwcas_array())
@@ -274,7 +316,7 @@ def write_capture_bundle(
             from .radar_calibration import write_radar_calibration  # calibration's module
 
             write_radar_calibration(tmp / FILE_NAMES["calibration"], calibration)
-        atomic_write_json(tmp / "capture.json", manifest)
+        atomic_write_json(tmp / MANIFEST_NAME, manifest)
     return out_dir
 
 
