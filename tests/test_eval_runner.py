@@ -1,3 +1,4 @@
+import signal
 import subprocess
 import sys
 import textwrap
@@ -121,6 +122,9 @@ def test_workers_run_scenes_with_one_blas_thread_and_glibc_malloc_defaults(
         assert all(n == 1 for n in outcome.result["pool_threads"])
         # Dask's nanny would set 65536, which costs a page fault per fresh temporary page
         assert outcome.result["malloc_trim_threshold"] is None
+        # Ctrl-C reaches the parent only (a traceback per worker otherwise)
+        assert outcome.result["sigint"] is True
+    assert signal.getsignal(signal.SIGINT) is signal.default_int_handler  # restored
 
 
 def _fake_package(root: Path) -> Path:

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import os
+import signal
 import time
 from pathlib import Path
 
@@ -28,4 +29,5 @@ def thread_settings(spec: dict) -> dict:
     return {"env": {k: os.environ.get(k) for k in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS",
                                                    "MKL_NUM_THREADS")},
             "malloc_trim_threshold": os.environ.get("MALLOC_TRIM_THRESHOLD_"),
-            "pool_threads": pools, "index": spec["index"]}
+            "pool_threads": pools, "index": spec["index"],
+            "sigint": signal.getsignal(signal.SIGINT) == signal.SIG_IGN}

@@ -12,7 +12,10 @@ from __future__ import annotations
 
 import hashlib
 import json
+import logging
 import os
+import signal
+import threading
 import traceback
 from collections.abc import Callable, Sequence
 from contextlib import contextmanager
@@ -300,12 +303,14 @@ def dask_client(*, workers: int | None = None, scheduler: str | None = None):
     if scheduler:
         client, cluster = Client(scheduler), None
     else:
-        with dask.config.set(DASK_MALLOC_OVERRIDES), warnings.catch_warnings():
+        with (dask.config.set(DASK_MALLOC_OVERRIDES), warnings.catch_warnings(),
+              _workers_deaf_to_ctrl_c()):
             warnings.filterwarnings("ignore", message=r"Port \d+ is already in use",
                                     category=UserWarning)
             cluster = LocalCluster(n_workers=workers or os.cpu_count() or 1,
                                    threads_per_worker=1, processes=True,
-                                   dashboard_address=None, env=WORKER_THREAD_ENV)
+                                   dashboard_address=None, env=WORKER_THREAD_ENV,
+                                   silence_logs=logging.ERROR)
         client = Client(cluster)
     try:
         yield client
@@ -313,6 +318,27 @@ def dask_client(*, workers: int | None = None, scheduler: str | None = None):
         client.close()
         if cluster is not None:
             cluster.close()
+
+
+@contextmanager
+def _workers_deaf_to_ctrl_c():
+    """SIGINT ignored while the local workers are spawned, so that they inherit it.
+
+    Ctrl-C signals the terminal's whole process group: each worker process would raise
+    KeyboardInterrupt in its event loop and print a traceback while the parent stops. A
+    process started with SIGINT ignored keeps it ignored (Python and asyncio then
+    install no handler), so only the parent sees Ctrl-C, and it closes the cluster,
+    which ends the workers. Outside the main thread signals cannot be changed, and
+    nothing is done.
+    """
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    previous = signal.signal(signal.SIGINT, signal.SIG_IGN)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGINT, previous)
 
 
 def _read_record(path: Path) -> dict | None:
