@@ -382,3 +382,26 @@ def test_resume_check_that_cannot_read_the_capture_leaves_it_to_the_run(bundle, 
 
     monkeypatch.setattr(run, "_record", unreadable)
     assert run._up_to_date_line(path, out, settings, code) is None
+
+
+def test_resume_with_the_batch_output_inside_one_of_its_captures(several, tmp_path,
+                                                                  capsys):
+    import shutil
+
+    root, _ = several
+    north, south = tmp_path / "north", tmp_path / "south"
+    shutil.copytree(root / "north", north)
+    shutil.copytree(root / "south", south)
+    out = north / "results"  # south's result lands inside the north capture
+    args = ["run", str(north), str(south), "--out", str(out), "--no-figures",
+            "--objects", "1", "--workers", "1", "--resume"]
+    assert main(args) == 0
+    capsys.readouterr()
+    assert main(args) == 0
+    assert capsys.readouterr().err.splitlines()[-1] == (
+        "metamoran run: 2 captures: 0 run, 2 up to date (--resume), 0 failed")
+    (out / "south" / "result.json").write_text('{"cut')  # spoilt: run again
+    assert main(args) == 0
+    assert capsys.readouterr().err.splitlines()[-1] == (
+        "metamoran run: 2 captures: 1 run, 1 up to date (--resume), 0 failed")
+    assert json.loads((out / "south" / "result.json").read_text())["objects"]

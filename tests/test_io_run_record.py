@@ -6,7 +6,12 @@ import json
 import os
 from pathlib import Path
 
-from metamoran.io.run_record import recorded_key, run_record, write_run_record
+from metamoran.io.run_record import (
+    outputs_digests,
+    recorded_key,
+    run_record,
+    write_run_record,
+)
 
 
 def _capture(root: Path) -> Path:
@@ -60,22 +65,61 @@ def test_a_run_into_the_capture_folder_leaves_its_own_files_out(tmp_path):
     assert _key(capture, capture) != before
 
 
+def _write_complete_run(capture, out):
+    """A result, a figure and the record written with them; the record."""
+    out.mkdir()
+    (out / "result.json").write_text('{"objects": []}')
+    (out / "heatmap.png").write_bytes(b"png")
+    record = run_record(capture, options={}, code_version="c0de", out_dir=out)
+    record["outputs"] = outputs_digests(out, ("result.json", "heatmap.png", "labels.png"))
+    write_run_record(out / "run.json", record)
+    return record
+
+
 def test_recorded_key_needs_a_complete_readable_record(tmp_path):
     capture = _capture(tmp_path / "cap")
     out = tmp_path / "out"
-    out.mkdir()
-    record = run_record(capture, options={}, code_version="c0de", out_dir=out)
-    write_run_record(out / "run.json", record)
-    assert recorded_key(out) is None  # no result.json beside it
-    (out / "result.json").write_text("{}")
+    record = _write_complete_run(capture, out)
+    assert sorted(record["outputs"]) == ["heatmap.png", "result.json"]  # those written
     assert recorded_key(out) == record["key"]
     written = json.loads((out / "run.json").read_text())
     assert written["written_utc"].endswith("Z") and written["n_files"] == 2
     assert written["capture"] == str(capture.resolve())
-    (out / "run.json").write_text("{truncated")
-    assert recorded_key(out) is None
-    (out / "run.json").write_text(json.dumps({**record, "version": 99}))
-    assert recorded_key(out) is None
+    for broken in ("{truncated", json.dumps({**record, "version": 1}),
+                   json.dumps({k: v for k, v in record.items() if k != "outputs"})):
+        (out / "run.json").write_text(broken)
+        assert recorded_key(out) is None
+    write_run_record(out / "run.json", {**record, "outputs": {"heatmap.png": "x"}})
+    assert recorded_key(out) is None  # a record must vouch for a result
+
+
+def test_recorded_key_needs_the_very_outputs_it_was_written_with(tmp_path):
+    capture = _capture(tmp_path / "cap")
+    for name, spoil in (("cut", lambda out: (out / "result.json").write_text('{"obj')),
+                        ("same size", lambda out: (out / "result.json").write_text(
+                            '{"objects": [1]}'[:15])),
+                        ("figure gone", lambda out: (out / "heatmap.png").unlink())):
+        out = tmp_path / name
+        record = _write_complete_run(capture, out)
+        assert recorded_key(out) == record["key"]
+        spoil(out)
+        assert recorded_key(out) is None, name
+
+
+def test_a_batchs_output_folders_are_not_part_of_a_capture(tmp_path):
+    capture = _capture(tmp_path / "cap")
+    results = capture / "results"  # run cap other --out cap/results
+    before = run_record(capture, options={}, code_version="c0de", out_dir=results / "cap",
+                        skipped_dirs=[results / "cap", results / "other"])["key"]
+    (results / "other").mkdir(parents=True)
+    (results / "other" / "result.json").write_text("{}")  # the other capture's result
+    after = run_record(capture, options={}, code_version="c0de", out_dir=results / "cap",
+                       skipped_dirs=[results / "cap", results / "other"])["key"]
+    assert after == before
+    # --out the captures' parent: the capture's own folder is its output folder
+    itself = run_record(capture, options={}, code_version="c0de", out_dir=capture,
+                        skipped_dirs=[capture])
+    assert itself["n_files"] == 3  # capture.json, the radar file, the other's result
 
 
 def test_package_version_follows_every_file_of_the_package(tmp_path):

@@ -52,8 +52,8 @@ import click
 @click.option("--resume", is_flag=True,
               help="Skip a capture whose output folder already holds the result of a run "
                    "on the same capture files (size and modification time), options and "
-                   "code (its run.json says so): an interrupted or repeated batch goes on "
-                   "where it stopped.")
+                   "code, with its files as that run wrote them (its run.json says so): an "
+                   "interrupted or repeated batch goes on where it stopped.")
 @click.option("--workers", default=None, type=click.IntRange(min=1),
               help="With several captures: worker processes of a local Dask cluster "
                    "[default: CPU count; 1 runs them one after another here].")
@@ -154,14 +154,16 @@ _OWNED_NAMES = ("result.json", "run.json")
 
 def run_capture(capture: Path, out_dir: Path, settings: RunSettings, *,
                 progress: Callable[[str], None], code: str | None = None,
-                models: VisionModels | None = None) -> list[str]:
+                models: VisionModels | None = None,
+                batch_out_dirs: Sequence[Path] = ()) -> list[str]:
     """Run the pipeline on one capture into ``out_dir``; the summary lines to print.
 
     ``code`` is the code version recorded in ``run.json`` (default: computed here,
     :func:`~metamoran.io.run_record.package_version`). With ``settings.resume`` an
     output folder that is up to date (:func:`_up_to_date_line`) is left as it is.
     ``models`` holds the vision models already loaded (a batch's; default: loaded here
-    when the capture needs one).
+    when the capture needs one). ``batch_out_dirs`` are the output folders of the
+    batch the capture is run in, none of them part of a capture.
 
     Raises
     ------
@@ -174,10 +176,11 @@ def run_capture(capture: Path, out_dir: Path, settings: RunSettings, *,
     from ..fusion.result import write_result
     from ..fusion.weak import load_bounds
     from ..io.atomic import atomic_files_into
-    from ..io.run_record import write_run_record
+    from ..io.run_record import RUN_RECORD_NAME, outputs_digests, write_run_record
 
     code = code or _code_version()
-    if settings.resume and (line := _up_to_date_line(capture, out_dir, settings, code)):
+    if settings.resume and (line := _up_to_date_line(capture, out_dir, settings, code,
+                                                     batch_out_dirs)):
         return [line]
     loaded = _load(capture, settings, progress)
     loaded.require_frames(settings.moving_frames)
@@ -202,14 +205,16 @@ def run_capture(capture: Path, out_dir: Path, settings: RunSettings, *,
         progress(f"radar-only mode: {result.diagnostics.get('radar_only_reason')}"
                  + (f"; static objects to {reach:.1f} m (the classifier's range), movers "
                     "at any range" if reach else ""))
-    record = _record(capture, out_dir, settings, code)  # after the models wrote theirs
+    # after the models wrote theirs into the capture
+    record = _record(capture, out_dir, settings, code, batch_out_dirs)
     with atomic_files_into(out_dir, owned_names=(*_OWNED_NAMES, *FIGURE_NAMES),
                            last_names=_OWNED_NAMES) as tmp:
         write_result(tmp / "result.json", result)
         if settings.figures:
             progress("figures")
             write_figures(tmp, loaded, result)
-        write_run_record(tmp / "run.json", record)
+        outputs = outputs_digests(tmp, ("result.json", *FIGURE_NAMES))
+        write_run_record(tmp / RUN_RECORD_NAME, {**record, "outputs": outputs})
     lines = []
     for obj in result.objects:
         depth = f"{obj.depth_m:.2f} m" if obj.depth_m is not None else "-"
@@ -283,8 +288,9 @@ def run_captures(captures: Sequence[Path], out_dir: Path, settings: RunSettings,
     jobs = [(capture, out_dir / name) for capture, name in zip(captures, names, strict=True)]
     code = _code_version()
     up_to_date = []
+    out_dirs = tuple(o for _, o in jobs)
     if settings.resume:  # here, so that finished captures take no worker
-        done = [(c, _up_to_date_line(c, o, settings, code)) for c, o in jobs]
+        done = [(c, _up_to_date_line(c, o, settings, code, out_dirs)) for c, o in jobs]
         for capture, line in done:
             if line:
                 _echo_outcome(capture, True, [line])
@@ -306,7 +312,7 @@ def run_captures(captures: Sequence[Path], out_dir: Path, settings: RunSettings,
     n_workers = workers or os.cpu_count() or 1
     if n_workers == 1 or len(jobs) <= 1:
         for capture, job_out in jobs:
-            ok, lines = _run_reporting_errors(capture, job_out, settings, code)
+            ok, lines = _run_reporting_errors(capture, job_out, settings, code, out_dirs)
             finished[capture] = _echo_outcome(capture, ok, lines)
     else:
         from dask.distributed import as_completed
@@ -314,7 +320,7 @@ def run_captures(captures: Sequence[Path], out_dir: Path, settings: RunSettings,
         from ..eval.runner import dask_client
 
         with dask_client(workers=min(n_workers, len(jobs))) as client:
-            futures = {client.submit(_run_reporting_errors, c, o, settings, code,
+            futures = {client.submit(_run_reporting_errors, c, o, settings, code, out_dirs,
                                      pure=False): c for c, o in jobs}
             for future in as_completed(futures):
                 ok, lines = future.result()
@@ -325,11 +331,12 @@ def run_captures(captures: Sequence[Path], out_dir: Path, settings: RunSettings,
         failed=tuple(c for c in captures if finished.get(c) is False))
 
 
-def _run_reporting_errors(capture: Path, out_dir: Path, settings: RunSettings, code: str
-                          ) -> tuple[bool, list[str]]:
-    """:func:`run_capture` without progress, through :func:`_reporting_errors`."""
-    return _reporting_errors(run_capture, capture, out_dir, settings,
-                             progress=_silent, code=code)
+def _run_reporting_errors(capture: Path, out_dir: Path, settings: RunSettings, code: str,
+                          batch_out_dirs: Sequence[Path]) -> tuple[bool, list[str]]:
+    """:func:`run_capture` in a batch, without progress, through
+    :func:`_reporting_errors`."""
+    return _reporting_errors(run_capture, capture, out_dir, settings, progress=_silent,
+                             code=code, batch_out_dirs=batch_out_dirs)
 
 
 def _add_vision(capture: Path, settings: RunSettings, models: VisionModels) -> list[str]:
@@ -366,17 +373,20 @@ def _code_version() -> str:
     return package_version()
 
 
-def _record(capture: Path, out_dir: Path, settings: RunSettings, code: str) -> dict:
-    """``run.json`` for running ``settings`` on ``capture`` into ``out_dir``."""
+def _record(capture: Path, out_dir: Path, settings: RunSettings, code: str,
+            batch_out_dirs: Sequence[Path] = ()) -> dict:
+    """``run.json`` for running ``settings`` on ``capture`` into ``out_dir``, without
+    its ``outputs``."""
     from ..fusion.figures import FIGURE_NAMES
     from ..io.run_record import run_record
 
     return run_record(capture, options=settings.recorded_options(), code_version=code,
-                      out_dir=out_dir, owned_names=(*_OWNED_NAMES, *FIGURE_NAMES))
+                      out_dir=out_dir, owned_names=(*_OWNED_NAMES, *FIGURE_NAMES),
+                      skipped_dirs=batch_out_dirs)
 
 
-def _up_to_date_line(capture: Path, out_dir: Path, settings: RunSettings, code: str
-                     ) -> str | None:
+def _up_to_date_line(capture: Path, out_dir: Path, settings: RunSettings, code: str,
+                     batch_out_dirs: Sequence[Path] = ()) -> str | None:
     """The line to print when ``out_dir`` holds a complete run whose ``run.json`` key
     equals this run's (same capture files, options and code); None otherwise, also when
     the capture cannot be read (the run then reports why)."""
@@ -386,7 +396,7 @@ def _up_to_date_line(capture: Path, out_dir: Path, settings: RunSettings, code: 
     if key is None:
         return None
     try:
-        if key != _record(capture, out_dir, settings, code)["key"]:
+        if key != _record(capture, out_dir, settings, code, batch_out_dirs)["key"]:
             return None
     except OSError:
         return None

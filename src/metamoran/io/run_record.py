@@ -4,16 +4,22 @@ skip it (``metamoran run --resume``).
 A run's output folder holds ``result.json`` (CAPTURE_FORMAT.md, "Result file"), its
 figures and, written last, ``run.json``::
 
-    {"format": "metamoran.run_record", "version": 1,
+    {"format": "metamoran.run_record", "version": 2,
      "key": "<24 hex digits>", "capture": "/abs/path/of/the/capture",
      "code_version": "<16 hex digits>", "libraries": {"numpy": "2.1.3", ...},
-     "options": {...}, "n_files": 14, "written_utc": "2026-12-21T13:05:09Z"}
+     "options": {...}, "n_files": 14,
+     "outputs": {"result.json": "<16 hex digits>", "heatmap.png": "...", ...},
+     "written_utc": "2026-12-21T13:05:09Z"}
 
 ``key`` hashes everything else that decides the result: every file of the capture
 folder by relative path, size and modification time (not its bytes: a recording is
 gigabytes), the run's options (a file or folder an option names by the same
 fingerprint), the package's code (:func:`package_version`) and the numerical libraries'
 versions. Equal keys mean the output would be recomputed from the same inputs.
+``outputs`` holds the SHA-256 of each file the run wrote (small: the result and its
+figures), so that a record is only trusted beside the very files it was written with
+(:func:`recorded_key`): a result cut short, edited or replaced by another run, or a
+figure deleted, makes the folder out of date.
 
 References
 ----------
@@ -29,14 +35,15 @@ import time
 from collections.abc import Iterable, Mapping
 from pathlib import Path
 
-__all__ = ["RUN_RECORD_NAME", "files_digest", "package_version", "run_record",
-           "recorded_key", "write_run_record"]
+__all__ = ["RUN_RECORD_NAME", "files_digest", "outputs_digests", "package_version",
+           "run_record", "recorded_key", "write_run_record"]
 
 RUN_RECORD_NAME = "run.json"
 """The record's file name in a run's output folder."""
 
 _FORMAT = "metamoran.run_record"
-_VERSION = 1
+_VERSION = 2
+"""2: ``outputs`` (version 1 records are out of date)."""
 _LIBRARIES = ("numpy", "scipy", "scikit-learn", "pycocotools", "matplotlib", "Pillow")
 """Distributions whose version is part of the key: the numerics (numpy, scipy,
 scikit-learn), the masks and the figures."""
@@ -73,9 +80,18 @@ def files_digest(paths: Iterable[Path], *, root: Path) -> str:
     return digest.hexdigest()[:16]
 
 
+def outputs_digests(folder: str | os.PathLike, names: Iterable[str]) -> dict[str, str]:
+    """SHA-256 (16 hex digits) of the bytes of each file ``names`` of ``folder`` that
+    exists, by name (the ``outputs`` of a record)."""
+    base = Path(folder)
+    return {name: hashlib.sha256((base / name).read_bytes()).hexdigest()[:16]
+            for name in sorted(names) if (base / name).is_file()}
+
+
 def run_record(capture_dir: str | os.PathLike, *, options: Mapping[str, object],
                code_version: str, out_dir: str | os.PathLike,
-               owned_names: Iterable[str] = ()) -> dict:
+               owned_names: Iterable[str] = (),
+               skipped_dirs: Iterable[str | os.PathLike] = ()) -> dict:
     """The record of running on ``capture_dir`` with ``options`` into ``out_dir``.
 
     Parameters
@@ -93,17 +109,25 @@ def run_record(capture_dir: str | os.PathLike, *, options: Mapping[str, object],
         not part of the capture.
     owned_names : iterable of str
         File names the run writes into ``out_dir``.
+    skipped_dirs : iterable of path-like
+        Folders whose files are not part of the capture even when they lie in it: a
+        batch's output folders (``metamoran run a/x b/y --out a/x/results`` puts
+        ``y``'s results inside ``x``). One that is the capture folder or holds it is
+        ignored (``--out`` the captures' parent writes each result into its capture:
+        then only ``owned_names`` are left out).
 
     Returns
     -------
     dict
-        The record (module docstring) without ``written_utc``; ``record["key"]`` is the
-        comparison key.
+        The record (module docstring) without ``outputs`` and ``written_utc``;
+        ``record["key"]`` is the comparison key.
     """
     capture = Path(capture_dir).resolve()
     out = Path(out_dir).resolve()
     skipped = {out / name for name in (*owned_names, RUN_RECORD_NAME)}
-    files = _fingerprint(capture, skip=skipped)
+    folders = tuple(d for d in (Path(f).resolve() for f in skipped_dirs)
+                    if not capture.is_relative_to(d))  # never the capture itself
+    files = _fingerprint(capture, skip=skipped, skip_dirs=folders)
     resolved = {name: _option_value(value) for name, value in sorted(options.items())}
     libraries = _library_versions()
     payload = json.dumps([files, resolved, code_version, libraries], sort_keys=True,
@@ -115,17 +139,25 @@ def run_record(capture_dir: str | os.PathLike, *, options: Mapping[str, object],
 
 
 def recorded_key(out_dir: str | os.PathLike) -> str | None:
-    """The key of ``out_dir/run.json``, or None when the folder has no complete run
-    (no record, an unreadable one, or its ``result.json`` missing)."""
+    """The key of ``out_dir/run.json``, or None when the folder has no complete run: no
+    record, an unreadable one, one without ``result.json`` among its ``outputs``, or an
+    output that is missing or no longer the bytes the record was written with."""
     out = Path(out_dir)
     try:
         record = json.loads((out / RUN_RECORD_NAME).read_text())
     except (OSError, UnicodeDecodeError, ValueError):
         return None
     if (not isinstance(record, dict) or record.get("format") != _FORMAT
-            or record.get("version") != _VERSION or not (out / "result.json").is_file()):
+            or record.get("version") != _VERSION):
         return None
-    key = record.get("key")
+    outputs, key = record.get("outputs"), record.get("key")
+    if not isinstance(outputs, dict) or "result.json" not in outputs:
+        return None
+    try:
+        if outputs_digests(out, outputs) != outputs:
+            return None
+    except OSError:
+        return None
     return key if isinstance(key, str) else None
 
 
@@ -135,15 +167,18 @@ def write_run_record(path: str | os.PathLike, record: Mapping[str, object]) -> N
     Path(path).write_text(json.dumps(stamped, indent=1) + "\n")
 
 
-def _fingerprint(root: Path, *, skip: set[Path] = frozenset()) -> list[list]:
+def _fingerprint(root: Path, *, skip: set[Path] = frozenset(),
+                 skip_dirs: tuple[Path, ...] = ()) -> list[list]:
     """``[relative path, size in bytes, mtime in ns]`` of every file under ``root``
-    (``root`` itself when it is a file), sorted."""
+    (``root`` itself when it is a file), sorted; ``skip`` and the files under
+    ``skip_dirs`` left out."""
     if root.is_file():
         stat = root.stat()
         return [[root.name, stat.st_size, stat.st_mtime_ns]]
     rows = []
     for path in root.rglob("*"):
-        if path in skip or not path.is_file():
+        if (path in skip or not path.is_file()
+                or any(path.is_relative_to(folder) for folder in skip_dirs)):
             continue
         stat = path.stat()
         rows.append([path.relative_to(root).as_posix(), stat.st_size, stat.st_mtime_ns])
