@@ -405,3 +405,21 @@ def test_resume_with_the_batch_output_inside_one_of_its_captures(several, tmp_pa
     assert capsys.readouterr().err.splitlines()[-1] == (
         "metamoran run: 2 captures: 1 run, 1 up to date (--resume), 0 failed")
     assert json.loads((out / "south" / "result.json").read_text())["objects"]
+
+
+def test_the_pipeline_runs_with_one_blas_thread_as_on_the_workers(bundle, tmp_path,
+                                                                   monkeypatch):
+    import metamoran.fusion.pipeline as pipeline
+
+    threadpoolctl = pytest.importorskip("threadpoolctl")
+    path, _ = bundle
+    real, seen = pipeline.run_pipeline, []
+
+    def counting(capture, **kwargs):
+        seen.append([pool["num_threads"] for pool in threadpoolctl.threadpool_info()])
+        return real(capture, **kwargs)
+
+    monkeypatch.setattr(pipeline, "run_pipeline", counting)
+    assert main(["run", str(path), "--out", str(tmp_path / "o"), "--no-figures",
+                 "--objects", "1"]) == 0
+    assert seen and seen[0] and all(n == 1 for n in seen[0])  # numpy's BLAS at least

@@ -171,6 +171,7 @@ def run_capture(capture: Path, out_dir: Path, settings: RunSettings, *,
         Bad input (the capture, its parts, ``--objects``, the frames it lacks) before
         anything is written.
     """
+    from ..eval.runner import single_threaded_blas
     from ..fusion.figures import FIGURE_NAMES, write_figures
     from ..fusion.pipeline import PipelineOptions, run_pipeline
     from ..fusion.result import write_result
@@ -199,7 +200,8 @@ def run_capture(capture: Path, out_dir: Path, settings: RunSettings, *,
                      if settings.weak_bounds_path else None),
         radar_only=settings.radar_only, moving_frames=settings.moving_frames,
     )
-    result = run_pipeline(loaded, options=options, progress=progress)
+    with single_threaded_blas():  # the same bytes in every way of running (its docstring)
+        result = run_pipeline(loaded, options=options, progress=progress)
     if result.mode == "radar_only":
         reach = result.diagnostics.get("radar_only_range_m")
         progress(f"radar-only mode: {result.diagnostics.get('radar_only_reason')}"

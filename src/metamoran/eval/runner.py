@@ -172,9 +172,17 @@ faulted in again: on 4 suite scenes in one process, 30.7 s wall (10.3 s in the k
 (notes/eval.md, Session 3). The variable is left as the user's environment has it."""
 
 
-def _single_threaded_blas():
-    """A context limiting BLAS/OpenMP pools to one thread inside this task, for workers
-    started elsewhere (``--scheduler``) without :data:`WORKER_THREAD_ENV`."""
+def single_threaded_blas():
+    """A context limiting BLAS/OpenMP pools to one thread inside it.
+
+    For workers started elsewhere (``--scheduler``) without :data:`WORKER_THREAD_ENV`,
+    and for ``metamoran run`` in its own process: a BLAS reduction's summation order
+    depends on its thread count, so a capture gives the same bytes whether it runs
+    alone, in a serial batch, on a Dask worker or in the evaluation (measured: one
+    depth-image coordinate 5.5602 against 5.5603 m otherwise), and one thread was not
+    slower on the pipeline's array sizes (a depth-los capture on the 2-core machine:
+    12.4 and 15.1 s wall with one thread, 35.8 and 15.5 s with two; notes/io.md).
+    """
     try:
         from threadpoolctl import threadpool_limits
     except ImportError:  # scikit-learn's dependency; without it rely on the environment
@@ -190,7 +198,7 @@ def _evaluate_and_store(
     """Worker side: evaluate one scene (BLAS single-threaded), persist success, return
     a record."""
     try:
-        with _single_threaded_blas():
+        with single_threaded_blas():
             result = evaluate(spec)
     except Exception as exc:  # a failed scene is data for the report, not fatal
         detail = "".join(traceback.format_exception_only(type(exc), exc)).strip()
