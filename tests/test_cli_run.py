@@ -130,7 +130,8 @@ def test_moving_frames_the_capture_lacks_is_a_one_line_error_before_any_output(
     assert main(["run", str(path), "--out", str(tmp_path / "o"), "--moving-frames", "2"]) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and err[0].startswith(f"metamoran: error: {path}: radar frames")
-    assert err[0].endswith("(expected frames 1..2 (2 from radar.frame 1), found frames 0..1)")
+    assert err[0].endswith("(expected frames 1..2 (2 from the processed frame, 1), "
+                           "found frames 0..1)")
     assert not (tmp_path / "o").exists()
 
 
@@ -240,12 +241,16 @@ def test_captures_with_one_folder_name_are_refused_before_any_work(bundle, tmp_p
     for parent in ("day1", "day2"):
         shutil.copytree(path, tmp_path / parent / "cap")
     out = tmp_path / "out"
-    assert main(["run", str(tmp_path / "day1" / "cap"), str(tmp_path / "day2" / "cap"),
-                 "--out", str(out)]) == 2
+    first, second = tmp_path / "day1" / "cap", tmp_path / "day2" / "cap"
+    assert main(["run", str(first), str(second), f"{first}/", "--out", str(out)]) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert err == ["metamoran: error: captures (expected distinct folder names (each names "
-                   "its output subfolder), found cap more than once)"]
+                   f"its output subfolder), found cap: {first}, {second})"]
     assert not out.exists()
+    # one folder given twice is one capture: run as a single capture, into OUT itself
+    assert main(["run", str(first), f"{first}/", "--out", str(out), "--no-figures",
+                 "--objects", "1"]) == 0
+    assert (out / "result.json").is_file()
 
 
 @pytest.mark.slow

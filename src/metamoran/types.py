@@ -168,6 +168,6 @@ class Capture:
         if n_frames < 1 or last >= self.frames.n_frames:
             raise InputError(self.root, "radar frames",
                              expected=f"frames {self.frame_index}..{last} ({n_frames} from "
-                                      f"radar.frame {self.frame_index})",
+                                      f"the processed frame, {self.frame_index})",
                              found=f"frames 0..{self.frames.n_frames - 1}")
         return range(self.frame_index, last + 1)

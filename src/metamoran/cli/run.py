@@ -19,9 +19,9 @@ import click
                    "temporary names and renamed in; other files in it are kept. With "
                    "several captures, one subfolder per capture, named as its folder.")
 @click.option("--objects", "object_ids", default=None,
-              help="Comma-separated instance ids to range (default: every car, person "
-                   "and stop sign; each is ranged as if alone, the others being clutter "
-                   "to it).")
+              help="Comma-separated instance ids of the segmentation to range, of any "
+                   "class (default: every car, person and stop sign; each is ranged as if "
+                   "alone, the others being clutter to it).")
 @click.option("--coherent/--non-coherent", default=False, show_default=True,
               help="Matched-filter combination across contour points.")
 @click.option("--no-clutter", is_flag=True, help="Skip clutter cancellation (Sec. 5.2).")
@@ -43,7 +43,7 @@ import click
                    "entered by itself when the image, segmentation or depth is missing or "
                    "the frame is dark, washed out or has no object of interest.")
 @click.option("--moving-frames", default=1, show_default=True, type=click.IntRange(min=1),
-              help="Consecutive frames, from radar.frame on, that the moving-object "
+              help="Consecutive frames, from the processed one on, that the moving-object "
                    "detector integrates (more than 1 also finds slow movers, such as "
                    "walkers, too weak for one frame; the capture must hold them).")
 @click.option("--frame", "frame_index", default=None, type=click.IntRange(min=0),
@@ -88,6 +88,7 @@ def command(captures: tuple[Path, ...], out_dir: Path, object_ids: str | None,
         moving_frames=moving_frames, frame_index=frame_index, figures=not no_figures,
         resume=resume)
     check_output_directory(out_dir)  # before the work, not after it
+    captures = _once_each(captures)
     if len(captures) == 1:
         for line in run_capture(captures[0], out_dir, settings, progress=_progress):
             click.echo(line)
@@ -96,6 +97,15 @@ def command(captures: tuple[Path, ...], out_dir: Path, object_ids: str | None,
     click.echo(f"metamoran run: {outcome.summary()}", err=True)
     if outcome.failed:
         raise click.exceptions.Exit(2)
+
+
+def _once_each(captures: Sequence[Path]) -> tuple[Path, ...]:
+    """The captures in the order given, one folder given twice (``x`` and ``./x/``, or
+    through a link) kept once, as first spelt."""
+    first = {}
+    for capture in captures:
+        first.setdefault(os.path.realpath(capture), capture)
+    return tuple(first.values())
 
 
 def _progress(message: str) -> None:
@@ -285,8 +295,10 @@ def run_captures(captures: Sequence[Path], out_dir: Path, settings: RunSettings,
     names = [Path(os.path.abspath(c)).name for c in captures]
     clashes = sorted({n for n in names if names.count(n) > 1})
     if clashes:
+        found = "; ".join(f"{name}: " + ", ".join(str(c) for c in captures if c.name == name)
+                          for name in clashes)
         raise InputError(None, "captures", expected="distinct folder names (each names its "
-                         "output subfolder)", found=f"{', '.join(clashes)} more than once")
+                         "output subfolder)", found=found)
     jobs = [(capture, out_dir / name) for capture, name in zip(captures, names, strict=True)]
     code = _code_version()
     up_to_date = []
