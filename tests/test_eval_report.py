@@ -105,7 +105,15 @@ def test_comparison_rows_judge_against_the_paper_and_explain_shortfalls():
     orient = rows["orientation max / min peak, stop sign (x)"]
     assert orient["ours"] == pytest.approx(1.75) and orient["meets"] is True
     person = rows["moving person detected to (m)"]
-    assert person["ours"] is None and person["meets"] is None
+    assert person["ours"] is None and person["meets"] is None  # no person scene ran
+    missed = SceneOutcome({"i": 100}, True, {
+        "kind": "moving", "scenario": "long-range-moving", "timing_s": {"total": 1.0},
+        "objects": [{"label": "person", "truth_depth_m": 190.0, "detected": False,
+                     "range_m": None, "range_error_m": None, "snr_db": None}]}, None, False)
+    rows = {r["quantity"]: r for r in summarize([*_outcomes(), missed])["comparison"]}
+    person = rows["moving person detected to (m)"]
+    assert person["ours"] is None and person["meets"] is False  # tried, none detected
+    assert person["why"].startswith("0 of 1 detected")
 
 
 def test_write_report_outputs_results_report_and_figures(tmp_path):

@@ -32,13 +32,15 @@ def compare_with_paper(doc: dict) -> list[dict]:
     static = doc["long_range_static"]
     rows.append(_row("static car detected to (m)", static["max_detected_range_m"],
                      PAPER["static_car_range_m"], "higher",
-                     _why_range(static, PAPER["static_car_range_m"])))
+                     _why_range(static, PAPER["static_car_range_m"]),
+                     tried=bool(static.get("n"))))
     for label, paper_range in PAPER["moving_range_m"].items():
         entry = doc["moving"]["by_label"].get(label)
         rows.append(_row(f"moving {label} detected to (m)",
                          entry["max_detected_range_m"] if entry else None, paper_range,
                          "higher", _why_range(entry, paper_range) if entry else
-                         "no moving scene of this class in the run"))
+                         "no moving scene of this class in the run",
+                         tried=bool(entry and entry.get("n"))))
     for label, paper_ratio in PAPER["reflectivity_ratio_10_50"].items():
         entry = doc["reflectivity"]["by_label"].get(label)
         rows.append(_row(f"reflectivity 10 m / 50 m peak, {label} (x)",
@@ -52,8 +54,10 @@ def compare_with_paper(doc: dict) -> list[dict]:
     return rows
 
 
-def _row(quantity, ours, paper, better, why, *, is_ours=True) -> dict:
-    meets = None
+def _row(quantity, ours, paper, better, why, *, is_ours=True, tried=False) -> dict:
+    """One row; ``tried``: scenes for this number ran, so no number (nothing detected at
+    all) is a miss, not a gap in the run."""
+    meets = False if tried and ours is None else None
     if ours is not None:
         if better == "lower":
             meets = ours <= paper
@@ -63,7 +67,7 @@ def _row(quantity, ours, paper, better, why, *, is_ours=True) -> dict:
             meets = paper / 2 <= ours <= paper * 2
     if not is_ours:
         meets, why = None, "baseline (reproduced, not a target)"
-    elif meets or ours is None:
+    elif meets or meets is None:
         why = "" if meets else (why or "no data in this run")
     return {"quantity": quantity, "ours": ours, "paper": paper, "better": better,
             "meets": meets, "why": why}
