@@ -46,6 +46,14 @@ def test_eval_tiny_suite_end_to_end_on_local_cluster_then_resumes(tmp_path, fixe
 
     # re-render from the saved outcomes
     assert main(["eval", "--out", str(out), "--report-only", "--no-figures"]) == 0
+    # a failed scene among them: reported, and the exit status says so (as run's batch)
+    saved["outcomes"][0].update(ok=False, result=None, error="RuntimeError: boom")
+    (out / "outcomes.json").write_text(json.dumps(saved))
+    capsys.readouterr()
+    assert main(["eval", "--out", str(out), "--report-only", "--no-figures"]) == 2
+    assert capsys.readouterr().err.strip() == (
+        f"metamoran eval: 1 of 3 scenes failed (listed in {out / 'results.json'} and "
+        f"{out / 'report.md'})")
 
 
 def test_eval_report_only_without_a_run_is_a_one_line_error(tmp_path, capsys):
@@ -78,6 +86,6 @@ def test_eval_exits_non_zero_when_no_capture_could_be_scored(tmp_path, fixed_ver
     (broken / "capture.json").write_text("{not json")
     out = tmp_path / "o"
     assert main(["eval", "--captures", str(tmp_path / "caps"), "--out", str(out),
-                 "--workers", "1", "--quiet", "--no-figures"]) == 1
+                 "--workers", "1", "--quiet", "--no-figures"]) == 2
     assert "no scene could be scored" in capsys.readouterr().err
     assert json.loads((out / "results.json").read_text())["n_failed"] == 1

@@ -47,7 +47,8 @@ def command(suite: str, out_dir: Path, limit: int | None, workers: int | None,
     OUT/cache/ under a hash of the scene and of the sources and data its result depends
     on (the scene code's import closure: sim, radar, fusion, io, eval scoring, data), so
     an interrupted run resumes and edits elsewhere (CLI, report, figures) keep the
-    cache; failed scenes are listed in results.json.
+    cache; failed scenes are listed in results.json and report.md, and make the exit
+    status 2.
     """
     from ..eval.report import summarize, write_report
     from ..eval.runner import SceneOutcome, code_version, run_scenes
@@ -112,8 +113,13 @@ def command(suite: str, out_dir: Path, limit: int | None, workers: int | None,
                f"(n={im['n']})")
     click.echo(f"wrote {paths['results']} and {paths['report']}")
     if doc["n_scenes"] and not doc["n_ok"]:
-        raise click.ClickException(f"no scene could be scored (the {doc['n_failed']} "
-                                   f"failures are listed in {paths['results']})")
+        click.echo(f"metamoran eval: no scene could be scored (the {doc['n_failed']} "
+                   f"failures are listed in {paths['results']})", err=True)
+        raise click.exceptions.Exit(2)
+    if doc["n_failed"]:  # as `metamoran run` when a capture of a batch fails
+        click.echo(f"metamoran eval: {doc['n_failed']} of {doc['n_scenes']} scenes failed "
+                   f"(listed in {paths['results']} and {paths['report']})", err=True)
+        raise click.exceptions.Exit(2)
 
 
 _OUTCOME_KEYS = ("spec", "ok", "result", "error", "cached")
