@@ -172,11 +172,27 @@ def test_bad_arguments(board_views):
     images, _ = board_views
     with pytest.raises(InputError, match="number of board views"):
         calibrate_camera(images[:2], board_size=BOARD, square_m=SQUARE_M)
-    with pytest.raises(InputError, match="square_m"):
-        calibrate_camera(images, board_size=BOARD, square_m=0.0)
+    for square_m in (0.0, float("nan"), float("inf")):
+        with pytest.raises(InputError, match=r"^square_m \(expected a finite number > 0"):
+            calibrate_camera(images, board_size=BOARD, square_m=square_m)
     with pytest.raises(InputError, match="image size"):
         calibrate_camera([images[0], images[1], images[2][:200]], board_size=BOARD,
                          square_m=SQUARE_M)
+
+
+def test_a_view_given_twice_is_refused_before_any_board_is_searched(board_views, monkeypatch):
+    import metamoran.calib.camera as camera
+
+    images, _ = board_views
+
+    def no_search(*args, **kwargs):
+        raise AssertionError("a board was searched before the views were checked")
+
+    monkeypatch.setattr(camera, "find_board_corners", no_search)
+    with pytest.raises(InputError, match=r"^image\[3\]: board view \(expected each view once, "
+                       r"found the same pixels as image\[1\]\)"):
+        calibrate_camera([images[0], images[1], images[2], images[1].copy()],
+                         board_size=BOARD, square_m=SQUARE_M)
 
 
 def test_project_points_matches_opencv():

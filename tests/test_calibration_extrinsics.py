@@ -148,6 +148,34 @@ def test_too_few_pairs():
         calibrate_extrinsics(pairs, K, DIST)
 
 
+def test_pixels_outside_the_image_are_refused_by_pair():
+    pairs = _scene(np.random.default_rng(0))
+    calibrate_extrinsics(pairs, K, DIST, image_size=(1224, 1024))  # all inside
+    outside = (pairs.pixel_uv > [639.5, 479.5]).any(axis=1)
+    first = int(np.flatnonzero(outside)[0])
+    u, v = pairs.pixel_uv[first]
+    with pytest.raises(InputError) as error:
+        calibrate_extrinsics(pairs, K, DIST, image_size=(640, 480))
+    assert str(error.value).startswith(
+        f"pairs[{first}].pixel_uv (expected a pixel of the camera's 640x480 image "
+        f"(u -0.5..639.5, v -0.5..479.5; is camera.json this camera's?), found "
+        f"[{u:g}, {v:g}] ({int(outside.sum())} of {len(pairs)} pairs outside))")
+
+
+@pytest.mark.parametrize("doc, says", [
+    ([{"range_m": 3.0}], 'document (expected an object {"pairs": [...]}, found array '
+                         '[{"range_m": 3.0}])'),
+    ({"reflectors": []}, "pairs (expected present, found missing)"),
+    ({"pairs": "none"}, "pairs (expected an array of reflector objects, found string 'none')"),
+])
+def test_pairs_json_of_another_shape_says_what_it_found(tmp_path, doc, says):
+    path = tmp_path / "PAIRS.json"
+    path.write_text(json.dumps(doc))
+    with pytest.raises(InputError) as error:
+        read_pairs_json(path)
+    assert str(error.value) == f"{path}: {says}"
+
+
 def test_pairs_json_and_extrinsics_json(tmp_path, runs_with_heights):
     pairs = _scene(np.random.default_rng(0), with_heights=True)
     doc = {"pairs": [

@@ -303,6 +303,39 @@ def test_bad_cube_and_window_arguments():
                          target_range_m=14.0)
 
 
+def _small_ti_mat(path, **params):
+    """A calibrateResults-like .mat: a flat 5 x 256-bin Rx_fft and TI's params."""
+    scipy.io.savemat(path, {"calibResult": {"Rx_fft": np.ones((5 * 256, 16, 12), complex)},
+                            "params": {"Slope_MHzperus": 79.0, **params}})
+    return path
+
+
+@pytest.mark.parametrize("options, says", [
+    ({"interp": 0}, "interp (expected an integer >= 1, found 0)"),
+    ({"interp": -3}, "interp (expected an integer >= 1, found -3)"),
+    ({"target_range_m": float("nan")}, "target_range_m (expected a finite number >= 2"),
+    ({"target_range_m": float("inf")}, "target_range_m (expected a finite number >= 2"),
+    ({"sample_rate_hz": 0.0}, "sample_rate_hz (expected a finite number > 0, found 0.0)"),
+])
+def test_ti_mat_arguments_are_checked_before_the_file_is_read(tmp_path, options, says):
+    path = _small_ti_mat(tmp_path / "cal.mat")  # no Sampling_Rate_sps, as TI's TxBF file
+    with pytest.raises(InputError) as error:
+        calibration_from_ti_mat(path, **options)
+    assert str(error.value).startswith(says)  # the argument's fault: no file named
+
+
+@pytest.mark.parametrize("options", [{"interp": 0}, {"target_range_m": float("nan")}])
+def test_estimate_arguments_are_checked_first(options):
+    with pytest.raises(InputError, match="^(interp|target_range_m) \\(expected"):
+        estimate_calibration(np.zeros((1, 12, 16, 8), np.complex64), CAL_CONFIG, **options)
+
+
+def test_a_search_window_past_the_spectrum_names_the_capture():
+    cube = np.ones((1, 12, 16, CAL_CONFIG.n_samples), np.complex64)
+    with pytest.raises(InputError, match=r"^capture_dir: target_range_m \+ 2 m \(search "):
+        estimate_calibration(cube, CAL_CONFIG, target_range_m=40.0, source="capture_dir")
+
+
 def test_ti_search_window_rounds_like_matlab():
     # TI's MIMO file: 78.986 MHz/us, 8 Msps, N = 256 -> 1-based 254..591
     first, last = ti_search_window(n_samples=256, slope_hz_per_s=78.986e12, sample_rate_hz=8e6)

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 import math
+import shutil
 
 import cv2
 import numpy as np
@@ -14,7 +15,7 @@ from metamoran.calib.camera import CameraCalibration, write_camera_json
 from metamoran.cli.main import main
 from metamoran.io.bundle import write_capture_bundle
 from metamoran.io.capture import validate_json
-from metamoran.io.radar_calibration import read_radar_calibration
+from metamoran.io.radar_calibration import read_radar_calibration, write_radar_calibration
 from metamoran.radar.calibration import estimate_calibration
 from test_calibration_camera import HEIGHT as CAM_HEIGHT
 from test_calibration_camera import SQUARE_M, TRUE_DIST, TRUE_K, _BoardRenderer, _random_poses
@@ -22,7 +23,7 @@ from test_calibration_camera import WIDTH as CAM_WIDTH
 from test_calibration_extrinsics import DIST as EXT_DIST
 from test_calibration_extrinsics import TRUE_R, TRUE_T_M, _scene
 from test_calibration_extrinsics import K as EXT_K
-from test_calibration_radar import CAL_CONFIG, _mismatched
+from test_calibration_radar import CAL_CONFIG, _mismatched, _small_ti_mat
 
 
 def _one_error_line(capsys, *needles):
@@ -94,12 +95,76 @@ def test_radar_errors_are_one_line(reflector_capture, tmp_path, capsys):
     _one_error_line(capsys, str(root), "--frame")
     assert main(["calibrate", "radar", str(root), "--out", str(out),
                  "--target-range-m", "1"]) == 2
-    _one_error_line(capsys, "target_range_m")
+    _one_error_line(capsys, "--target-range-m")
     bogus = tmp_path / "x.mat"
     bogus.write_bytes(b"garbage" * 20)
     assert main(["calibrate", "radar", str(bogus), "--out", str(out)]) == 2
     _one_error_line(capsys, str(bogus))
     assert not out.exists()
+
+
+def _no_work(*args, **kwargs):
+    raise AssertionError("the source was read before the options were checked")
+
+
+@pytest.mark.parametrize("option, value, says", [
+    ("--interp", "0", "--interp (expected an integer >= 1, found 0)"),
+    ("--interp", "-3", "--interp (expected an integer >= 1, found -3)"),
+    ("--target-range-m", "nan", "--target-range-m (expected a finite number >= 2, found nan)"),
+    ("--target-range-m", "inf", "--target-range-m (expected a finite number >= 2, found inf)"),
+    ("--target-range-m", "1", "--target-range-m (expected a finite number >= 2, found 1)"),
+    ("--frame", "-1", "--frame (expected an integer >= 0, found -1)"),
+    ("--sample-rate-hz", "0", "--sample-rate-hz (expected a finite number > 0, found 0)"),
+])
+@pytest.mark.parametrize("kind", ["capture", "mat"])
+def test_radar_options_are_refused_by_name_before_any_work(reflector_capture, tmp_path, capsys,
+                                                           monkeypatch, kind, option, value,
+                                                           says):
+    monkeypatch.setattr("metamoran.io.capture.load_capture", _no_work)
+    monkeypatch.setattr("metamoran.radar.calibration.calibration_from_ti_mat", _no_work)
+    source = reflector_capture[0] if kind == "capture" else _small_ti_mat(tmp_path / "c.mat")
+    out = tmp_path / "cal.json"
+    assert main(["calibrate", "radar", str(source), "--out", str(out), option, value]) == 2
+    assert _one_error_line(capsys) == f"metamoran: error: {says}"
+    assert not out.exists()
+
+
+def test_radar_frame_of_a_mat_is_refused_before_reading_it(tmp_path, capsys, monkeypatch):
+    monkeypatch.setattr("metamoran.radar.calibration.calibration_from_ti_mat", _no_work)
+    mat = _small_ti_mat(tmp_path / "c.mat")
+    assert main(["calibrate", "radar", str(mat), "--out", str(tmp_path / "o.json"),
+                 "--frame", "0"]) == 2
+    _one_error_line(capsys, f"{mat}: --frame (expected only with a capture directory")
+
+
+def test_radar_data_dependent_errors_name_the_options(reflector_capture, tmp_path, capsys):
+    root, _ = reflector_capture
+    out = tmp_path / "cal.json"
+    assert main(["calibrate", "radar", str(root), "--out", str(out),
+                 "--target-range-m", "40"]) == 2  # the capture's spectrum ends near 15 m
+    _one_error_line(capsys, f"{root}: --target-range-m + 2 m (search window end) (expected <=")
+    mat = _small_ti_mat(tmp_path / "c.mat", Sampling_Rate_sps=8e6)
+    assert main(["calibrate", "radar", str(mat), "--out", str(out),
+                 "--sample-rate-hz", "9e6"]) == 2
+    _one_error_line(capsys, f"{mat}: params.Sampling_Rate_sps vs --sample-rate-hz")
+    assert not out.exists()
+
+
+def test_radar_errors_of_the_capture_keep_their_field_names(reflector_capture, tmp_path,
+                                                            capsys):
+    root = tmp_path / "capture"
+    shutil.copytree(reflector_capture[0], root)
+    calibration = estimate_calibration(reflector_capture[1][0].astype(np.complex64), CAL_CONFIG)
+    doc = json.loads(write_radar_calibration(root / "radar_calibration.json",
+                                             calibration).read_text())
+    doc["interp"] = 0  # the capture's own calibration file, not the --interp option
+    (root / "radar_calibration.json").write_text(json.dumps(doc))
+    manifest = json.loads((root / "capture.json").read_text())
+    manifest["radar"]["calibration"] = "radar_calibration.json"
+    (root / "capture.json").write_text(json.dumps(manifest))
+    assert main(["calibrate", "radar", str(root), "--out", str(tmp_path / "c.json")]) == 2
+    err = _one_error_line(capsys, "radar_calibration.json", "interp")
+    assert "--interp" not in err
 
 
 # --- camera ---------------------------------------------------------------------------------
@@ -145,6 +210,37 @@ def test_camera_cli_errors(board_files, tmp_path, capsys):
     assert not out.exists()
 
 
+@pytest.mark.parametrize("value", ["nan", "inf", "0", "-0.03"])
+def test_camera_square_must_be_a_finite_positive_number(board_files, tmp_path, capsys, value):
+    out = tmp_path / "camera.json"
+    assert main(["calibrate", "camera", *map(str, board_files[:3]), "--board", "9x6",
+                 "--square-m", value, "--out", str(out)]) == 2
+    assert _one_error_line(capsys) == (
+        f"metamoran: error: --square-m (expected a finite number > 0, found {value})")
+    assert main(["calibrate", "camera", *map(str, board_files[:3]), "--board", "9x1",
+                 "--square-m", "0.03", "--out", str(out)]) == 2
+    _one_error_line(capsys, "--board (expected COLSxROWS inner corners, each >= 2")
+    assert not out.exists()
+
+
+def test_camera_refuses_a_view_given_twice(board_files, tmp_path, capsys, monkeypatch):
+    out = tmp_path / "camera.json"
+    base = ["--board", "9x6", "--square-m", str(SQUARE_M), "--out", str(out)]
+    first = board_files[0]
+    monkeypatch.chdir(first.parent)  # the same file again, spelt relative
+    assert main(["calibrate", "camera", str(first), str(board_files[1]), first.name,
+                 *base]) == 2
+    _one_error_line(capsys, f"error: {first.name}: board view (expected each view once, found "
+                    "the same file given again)")
+    copy = tmp_path / "copy.png"
+    copy.write_bytes(first.read_bytes())
+    assert main(["calibrate", "camera", str(first), str(board_files[1]), str(copy),
+                 *base]) == 2
+    _one_error_line(capsys, f"{copy}: board view (expected each view once, found the same "
+                    f"pixels as {first})")
+    assert not out.exists()
+
+
 # --- extrinsics -----------------------------------------------------------------------------
 
 
@@ -158,12 +254,18 @@ def _write_pairs(path, pairs):
     path.write_text(json.dumps(doc))
 
 
-def test_extrinsics_cli(tmp_path, capsys):
+def _extrinsics_inputs(tmp_path, *, width=1224, height=1024):
+    """The test scene's pairs, its PAIRS.json and a camera.json of ``width x height``."""
     pairs = _scene(np.random.default_rng(0), with_heights=True)
     pairs_path = tmp_path / "PAIRS.json"
     _write_pairs(pairs_path, pairs)
     camera = write_camera_json(tmp_path / "camera.json", CameraCalibration(
-        K=EXT_K, dist=EXT_DIST, width=1224, height=1024, rms_px=0.1))
+        K=EXT_K, dist=EXT_DIST, width=width, height=height, rms_px=0.1))
+    return pairs, pairs_path, camera
+
+
+def test_extrinsics_cli(tmp_path, capsys):
+    _, pairs_path, camera = _extrinsics_inputs(tmp_path)
     out = tmp_path / "extrinsics.json"
     assert main(["calibrate", "extrinsics", str(pairs_path), "--camera", str(camera),
                  "--out", str(out)]) == 0
@@ -190,4 +292,30 @@ def test_extrinsics_cli_errors(tmp_path, capsys):
     assert main(["calibrate", "extrinsics", str(pairs_path), "--camera", str(camera),
                  "--out", str(out), "--elevation-sigma-deg", "0"]) == 2
     _one_error_line(capsys, "--elevation-sigma-deg")
+    assert not out.exists()
+
+
+def test_extrinsics_pairs_file_of_another_shape(tmp_path, capsys):
+    _, pairs_path, camera = _extrinsics_inputs(tmp_path)
+    pairs_path.write_text(json.dumps(json.loads(pairs_path.read_text())["pairs"]))  # no wrap
+    out = tmp_path / "e.json"
+    assert main(["calibrate", "extrinsics", str(pairs_path), "--camera", str(camera),
+                 "--out", str(out)]) == 2
+    _one_error_line(capsys, f'{pairs_path}: document (expected an object {{"pairs": [...]}}, '
+                    'found array [{"range_m"')
+    assert main(["calibrate", "extrinsics", str(pairs_path), "--camera", str(camera),
+                 "--out", str(out), "--range-sigma-m", "inf"]) == 2
+    assert _one_error_line(capsys) == (
+        "metamoran: error: --range-sigma-m (expected a finite number > 0, found inf)")
+    assert not out.exists()
+
+
+def test_extrinsics_pixels_outside_the_cameras_image(tmp_path, capsys):
+    pairs, pairs_path, small = _extrinsics_inputs(tmp_path, width=640, height=480)
+    first = int(np.flatnonzero((pairs.pixel_uv > [639.5, 479.5]).any(axis=1))[0])
+    out = tmp_path / "e.json"
+    assert main(["calibrate", "extrinsics", str(pairs_path), "--camera", str(small),
+                 "--out", str(out)]) == 2
+    _one_error_line(capsys, f"{pairs_path}: pairs[{first}].pixel_uv (expected a pixel of the "
+                    "camera's 640x480 image")
     assert not out.exists()

@@ -77,3 +77,37 @@ def test_bad_frame_is_a_one_line_error(capture_dir, capsys):
     assert main(["radar", str(capture_dir), "--frame", "7"]) == 2
     err = capsys.readouterr().err.strip()
     assert err.startswith("metamoran: error:") and "frame" in err and "\n" not in err
+
+
+def test_plot_format_follows_the_suffix(capture_dir, tmp_path, capsys):
+    plot = tmp_path / "ra.JPG"  # a raster format: a vector one takes seconds to write
+    assert main(["radar", str(capture_dir), "--plot", str(plot)]) == 0
+    assert plot.read_bytes().startswith(b"\xff\xd8\xff")  # JPEG, not PNG bytes
+    assert [p.name for p in tmp_path.iterdir()] == [plot.name]  # no temporary file left
+
+
+def _no_work(*args, **kwargs):
+    raise AssertionError("the capture was read before --plot was checked")
+
+
+def test_plot_folder_must_exist(capture_dir, tmp_path, capsys, monkeypatch):
+    monkeypatch.setattr("metamoran.io.capture.load_capture", _no_work)
+    plot = tmp_path / "absent" / "ra.png"
+    assert main(["radar", str(capture_dir), "--plot", str(plot)]) == 2
+    err = capsys.readouterr().err.strip()
+    assert err == (f"metamoran: error: {plot}: --plot folder (expected an existing folder, "
+                   f"found {plot.parent} does not exist)")
+    assert not plot.parent.exists()
+
+
+def test_plot_suffix_must_be_a_format_matplotlib_writes(capture_dir, tmp_path, capsys,
+                                                        monkeypatch):
+    monkeypatch.setattr("metamoran.io.capture.load_capture", _no_work)
+    for name, found in (("ra.txt", ".txt"), ("ra", "none")):
+        assert main(["radar", str(capture_dir), "--plot", str(tmp_path / name)]) == 2
+        err = capsys.readouterr().err.strip()
+        assert err.startswith(f"metamoran: error: {tmp_path / name}: --plot suffix (expected "
+                              "an image format: ") and "\n" not in err
+        assert ".pdf" in err and ".png" in err and ".svg" in err and ".pgf" not in err
+        assert err.endswith(f", found {found})")
+    assert list(tmp_path.iterdir()) == []

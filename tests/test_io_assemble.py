@@ -6,6 +6,7 @@ import json
 import os
 import shutil
 
+import cv2
 import numpy as np
 import pytest
 from PIL import Image
@@ -150,6 +151,31 @@ def test_other_camera_frames_become_an_rgb_png(rig, tmp_path, mode, fmt):
                                   np.asarray(picture.convert("RGB")))
 
 
+@pytest.mark.parametrize("mode", ["RGBA", "LA"])
+def test_a_frame_with_alpha_is_bundled_without_it(rig, tmp_path, capsys, mode):
+    root, _, recording = rig
+    rng = np.random.default_rng(2)
+    colour = rng.integers(0, 256, (HEIGHT, WIDTH, 3 if mode == "RGBA" else 1), dtype=np.uint8)
+    alpha = rng.integers(0, 256, (HEIGHT, WIDTH, 1), dtype=np.uint8)  # not composited
+    source = tmp_path / "frame.png"
+    Image.fromarray(np.concatenate([colour, alpha], axis=-1), mode=mode).save(source)
+    out = tmp_path / "cap"
+    assert main(["bundle", str(recording), "--out", str(out), "--camera",
+                 str(root / "camera.json"), "--image", str(source)]) == 0
+    with Image.open(out / "image.png") as written:
+        assert written.format == "PNG" and written.mode == "RGB"
+    np.testing.assert_array_equal(load_capture(out).image,
+                                  np.broadcast_to(colour, (HEIGHT, WIDTH, 3)))
+
+
+def test_bundle_help_says_which_camera_frames_it_takes(capsys):
+    assert main(["bundle", "--help"]) == 0
+    text = " ".join(capsys.readouterr().out.split())
+    assert "an 8-bit RGB PNG is copied" in text
+    assert "8-bit RGB, RGBA, greyscale (with or without alpha) or palette image" in text
+    assert "alpha dropped; 16-bit and float images are refused" in text
+
+
 def test_link_hard_links_the_radar_files(rig, tmp_path):
     _, _, recording = rig
     out = assemble_capture(tmp_path / "cap", radar_dir=recording, link=True)
@@ -212,6 +238,18 @@ def _sixteen_bit_image(tmp_path, original):
     return {"camera": CAMERA, "image": path}, "deep.png", "camera frame mode"
 
 
+def _sixteen_bit_rgb_image(tmp_path, original):  # Pillow reads it as mode RGB
+    path = tmp_path / "deep_rgb.png"
+    cv2.imwrite(str(path), np.zeros((HEIGHT, WIDTH, 3), np.uint16))
+    return {"camera": CAMERA, "image": path}, "deep_rgb.png", "found RGB, 16-bit samples"
+
+
+def _float_image(tmp_path, original):
+    path = tmp_path / "float.tif"
+    Image.fromarray(np.zeros((HEIGHT, WIDTH), np.float32)).save(path)
+    return {"camera": CAMERA, "image": path}, "float.tif", "found F, 32-bit samples"
+
+
 def _image_without_camera(tmp_path, original):
     return {"image": original / "image.png"}, "image.png", "a camera model"
 
@@ -226,7 +264,8 @@ def _missing_file(tmp_path, original):
 
 @pytest.mark.parametrize("case", [
     _bad_segmentation, _float64_depth, _other_board, _wrong_size_image, _sixteen_bit_image,
-    _image_without_camera, _frame_not_recorded, _missing_file,
+    _sixteen_bit_rgb_image, _float_image, _image_without_camera, _frame_not_recorded,
+    _missing_file,
 ])
 def test_a_bad_part_is_refused_by_name_and_nothing_is_written(rig, tmp_path, case):
     _, original, recording = rig

@@ -15,6 +15,7 @@ lenses", Photogrammetric Engineering 32(3), 1966 (the distortion model).
 
 from __future__ import annotations
 
+import hashlib
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
@@ -183,8 +184,10 @@ def calibrate_camera(
     Raises
     ------
     InputError
-        An unreadable image, a board not found, mixed image sizes or fewer than three
-        views; the message names the file (or the image index).
+        An unreadable image, a board not found, mixed image sizes, the same view given
+        twice (the same file, or the same pixels) or fewer than three views; the message
+        names the file (or the image index). Every image is read and these checked
+        before any board is searched.
 
     Notes
     -----
@@ -196,24 +199,17 @@ def calibrate_camera(
     ----------
     Paper Sec. 8 ("Calibration"); Zhang (2000).
     """
-    if square_m <= 0:
-        raise InputError(None, "square_m", expected="> 0", found=square_m)
+    if not (math.isfinite(square_m) and square_m > 0):
+        raise InputError(None, "square_m", expected="a finite number > 0", found=square_m)
     if len(board_size) != 2 or min(board_size) < 2:
         raise InputError(None, "board_size", expected="(cols, rows), each >= 2", found=board_size)
     if len(images) < _MIN_VIEWS:
         raise InputError(None, "number of board views", expected=f">= {_MIN_VIEWS}",
                          found=len(images))
+    views = _distinct_views(images)
+    size = (views[0][1].shape[1], views[0][1].shape[0])
     object_points = board_points_m(board_size, square_m)
-    image_points, size = [], None
-    for index, item in enumerate(images):
-        name = item if isinstance(item, str | PathLike) else f"image[{index}]"
-        image = _read_image(item) if isinstance(item, str | PathLike) else np.asarray(item)
-        this_size = (image.shape[1], image.shape[0])
-        if size is not None and this_size != size:
-            raise InputError(name, "image size", expected=f"{size[0]}x{size[1]}",
-                             found=f"{this_size[0]}x{this_size[1]}")
-        size = this_size
-        image_points.append(find_board_corners(image, board_size, name=name))
+    image_points = [find_board_corners(image, board_size, name=name) for name, image in views]
     flags = cv2.CALIB_FIX_K3 if fix_k3 else 0
     criteria = (cv2.TERM_CRITERIA_EPS + cv2.TERM_CRITERIA_COUNT, 200, 1e-12)
     rms_px, K, dist, _, _ = cv2.calibrateCamera(
@@ -303,6 +299,35 @@ def read_camera_json(path: str | PathLike) -> CameraCalibration:
                          found=describe_json_value(rms))
     return CameraCalibration(K=K, dist=dist, width=sizes[0], height=sizes[1],
                              rms_px=math.nan if rms is None else float(rms))
+
+
+def _distinct_views(images: Sequence[np.ndarray | str | PathLike]):
+    """``(name, image)`` of every view: all of one size, none given twice.
+
+    A repeated view would count as another pose of the board and bias K (three copies
+    of one photo move fx by ~12 %), so the same file (by resolved path) or the same
+    pixels under another name are refused.
+    """
+    views, first_name = [], {}
+    for index, item in enumerate(images):
+        is_file = isinstance(item, str | PathLike)
+        name = item if is_file else f"image[{index}]"
+        image = _read_image(item) if is_file else np.asarray(item)
+        if views and image.shape[:2] != views[0][1].shape[:2]:
+            size = views[0][1].shape
+            raise InputError(name, "image size", expected=f"{size[1]}x{size[0]}",
+                             found=f"{image.shape[1]}x{image.shape[0]}")
+        key = hashlib.sha256(np.ascontiguousarray(image).tobytes()).hexdigest()
+        if key in first_name:
+            earlier = first_name[key]
+            same_file = is_file and isinstance(earlier, str | PathLike) and (
+                Path(earlier).resolve() == Path(item).resolve())
+            raise InputError(name, "board view", expected="each view once",
+                             found="the same file given again" if same_file
+                             else f"the same pixels as {earlier}")
+        first_name[key] = name
+        views.append((name, image))
+    return views
 
 
 def _read_image(path: str | PathLike) -> np.ndarray:

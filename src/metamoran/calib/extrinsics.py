@@ -199,6 +199,7 @@ def calibrate_extrinsics(
     inlier_chi2: float = _CHI2_2DOF_999,
     max_subsets: int = 300,
     seed: int = 0,
+    image_size: tuple[int, int] | None = None,
 ) -> ExtrinsicsCalibration:
     """Estimate ``p_radar = R p_cam + t`` from reflectors seen by radar and camera.
 
@@ -218,6 +219,9 @@ def calibrate_extrinsics(
         RANSAC subsets of 4 pairs to try (all subsets when there are fewer).
     seed : int
         Seed of the subset sampler (the result is deterministic).
+    image_size : (width, height), optional
+        The camera's image size (``camera.json``); every pixel must lie in the image,
+        which catches the intrinsics of another camera or resolution.
 
     Returns
     -------
@@ -227,7 +231,8 @@ def calibrate_extrinsics(
     Raises
     ------
     InputError
-        Fewer than 4 pairs, or no subset with 4 consistent pairs.
+        Fewer than 4 pairs, a pixel outside ``image_size``, or no subset with 4
+        consistent pairs.
 
     Notes
     -----
@@ -257,6 +262,8 @@ def calibrate_extrinsics(
     n = len(pairs)
     if n < _MIN_PAIRS:
         raise InputError(None, "reflector pairs", expected=f">= {_MIN_PAIRS}", found=n)
+    if image_size is not None:
+        _check_pixels_in_image(pairs.pixel_uv, image_size)
     K = np.asarray(K, dtype=float)
     dist = np.asarray(dist, dtype=float).reshape(-1)
     elevation_rad, elevation_sigma_rad = _fused_elevation(pairs, noise)
@@ -282,6 +289,22 @@ def calibrate_extrinsics(
         rotation_std_deg=rotation_std_deg,
         translation_std_m=translation_std_m,
     )
+
+
+def _check_pixels_in_image(pixel_uv: np.ndarray, image_size: tuple[int, int]) -> None:
+    """Refuse the first pixel outside a width x height image (pixel (0, 0)'s centre at
+    (0, 0), so the image spans -0.5..width - 0.5 by -0.5..height - 0.5)."""
+    width, height = image_size
+    outside = ((pixel_uv < -0.5) | (pixel_uv > np.array([width, height]) - 0.5)).any(axis=1)
+    if outside.any():
+        index = int(np.flatnonzero(outside)[0])
+        raise InputError(
+            None, f"pairs[{index}].pixel_uv",
+            expected=f"a pixel of the camera's {width}x{height} image (u -0.5..{width - 0.5:g},"
+                     f" v -0.5..{height - 0.5:g}; is camera.json this camera's?)",
+            found=f"[{pixel_uv[index, 0]:g}, {pixel_uv[index, 1]:g}] "
+                  f"({int(outside.sum())} of {outside.size} pairs outside)",
+        )
 
 
 def _radar_from_camera(pose: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -490,9 +513,15 @@ def read_pairs_json(path: str | PathLike) -> ReflectorPairs:
     """
     path = Path(path)
     doc = read_json(path, "reflector pairs")
-    items = doc.get("pairs") if isinstance(doc, dict) else None
+    if not isinstance(doc, dict):
+        raise InputError(path, "document", expected='an object {"pairs": [...]}',
+                         found=describe_json_value(doc))
+    if "pairs" not in doc:
+        raise InputError(path, "pairs", expected="present", found="missing")
+    items = doc["pairs"]
     if not isinstance(items, list):
-        raise InputError(path, "pairs", expected="a list", found=type(items).__name__)
+        raise InputError(path, "pairs", expected="an array of reflector objects",
+                         found=describe_json_value(items))
     columns = {"range_m": [], "azimuth_deg": [], "elevation_deg": [], "pixel_uv": [],
                "height_m": []}
     for index, item in enumerate(items):

@@ -24,8 +24,11 @@ _FILE = click.Path(exists=True, dir_okay=False, path_type=Path)
 @click.option("--camera", "camera_json", type=_FILE,
               help="camera.json of 'metamoran calibrate camera' (K, dist, image size).")
 @click.option("--image", "image_path", type=_FILE,
-              help="Camera frame of this capture (needs --camera; an 8-bit RGB PNG is "
-                   "copied, other formats become one).")
+              help="Camera frame of this capture, of --camera's size (needs --camera): an "
+                   "8-bit RGB PNG is copied; an 8-bit RGB, RGBA, greyscale (with or without "
+                   "alpha) or palette image in any format Pillow reads (PNG, TIFF, JPEG, "
+                   "...) becomes an RGB PNG, alpha dropped; 16-bit and float images are "
+                   "refused.")
 @click.option("--extrinsics", "extrinsics_json", type=_FILE,
               help="extrinsics.json of 'metamoran calibrate extrinsics'.")
 @click.option("--radar-calibration", "calibration_json", type=_FILE,

@@ -8,6 +8,11 @@ from pathlib import Path
 import click
 import numpy as np
 
+from .options import BoundedNumber
+
+_SIGMA = BoundedNumber(float, minimum=0, open_below=True)
+"""A 1-sigma noise option: finite and > 0."""
+
 
 @click.command("extrinsics")
 @click.argument("pairs_path", metavar="PAIRS.json",
@@ -17,11 +22,11 @@ import numpy as np
               help="camera.json from 'metamoran calibrate camera'.")
 @click.option("--out", "out_path", required=True,
               type=click.Path(dir_okay=False, path_type=Path), help="extrinsics.json to write.")
-@click.option("--range-sigma-m", type=float, default=0.03, show_default=True)
-@click.option("--azimuth-sigma-deg", type=float, default=0.15, show_default=True)
-@click.option("--elevation-sigma-deg", type=float, default=1.0, show_default=True)
-@click.option("--pixel-sigma-px", type=float, default=0.5, show_default=True)
-@click.option("--height-sigma-m", type=float, default=0.01, show_default=True,
+@click.option("--range-sigma-m", type=_SIGMA, default=0.03, show_default=True)
+@click.option("--azimuth-sigma-deg", type=_SIGMA, default=0.15, show_default=True)
+@click.option("--elevation-sigma-deg", type=_SIGMA, default=1.0, show_default=True)
+@click.option("--pixel-sigma-px", type=_SIGMA, default=0.5, show_default=True)
+@click.option("--height-sigma-m", type=_SIGMA, default=0.01, show_default=True,
               help="Noise of the optional hand-measured reflector heights.")
 def command(pairs_path: Path, camera_path: Path, out_path: Path, range_sigma_m: float,
             azimuth_sigma_deg: float, elevation_sigma_deg: float, pixel_sigma_px: float,
@@ -29,7 +34,8 @@ def command(pairs_path: Path, camera_path: Path, out_path: Path, range_sigma_m: 
     """Solve p_radar = R p_cam + t from corner reflectors seen by radar and camera.
 
     PAIRS.json: {"pairs": [{"range_m", "azimuth_deg", "elevation_deg", "pixel_uv": [u, v],
-    "height_m" (optional)}, ...]}. Writes {"R", "t_m", "rms_px", "inliers", ...}.
+    "height_m" (optional)}, ...]}, every pixel inside --camera's image. Writes {"R",
+    "t_m", "rms_px", "inliers", ...}.
     """
     from ..calib.camera import read_camera_json
     from ..calib.extrinsics import (
@@ -40,12 +46,6 @@ def command(pairs_path: Path, camera_path: Path, out_path: Path, range_sigma_m: 
     )
     from ..errors import InputError
 
-    sigmas = {"--range-sigma-m": range_sigma_m, "--azimuth-sigma-deg": azimuth_sigma_deg,
-              "--elevation-sigma-deg": elevation_sigma_deg, "--pixel-sigma-px": pixel_sigma_px,
-              "--height-sigma-m": height_sigma_m}
-    for name, value in sigmas.items():
-        if not value > 0:
-            raise InputError(None, name, expected="> 0", found=value)
     pairs = read_pairs_json(pairs_path)
     camera = read_camera_json(camera_path)
     noise = MeasurementNoise(
@@ -54,7 +54,8 @@ def command(pairs_path: Path, camera_path: Path, out_path: Path, range_sigma_m: 
         height_m=height_sigma_m,
     )
     try:
-        calibration = calibrate_extrinsics(pairs, camera.K, camera.dist, noise=noise)
+        calibration = calibrate_extrinsics(pairs, camera.K, camera.dist, noise=noise,
+                                           image_size=(camera.width, camera.height))
     except InputError as exc:
         raise InputError(pairs_path, exc.what, expected=exc.expected, found=exc.found) from None
     write_extrinsics_json(out_path, calibration)

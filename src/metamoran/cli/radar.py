@@ -20,7 +20,9 @@ _JSON_KEYS = ("range_m", "azimuth_deg", "elevation_deg", "velocity_mps", "snr_db
                    '"velocity_mps", "snr_db"}, ...]} on stdout.')
 @click.option("--plot", "plot_path", type=click.Path(dir_okay=False, path_type=Path),
               default=None,
-              help="Write a range-azimuth heatmap (PNG, dB) with the detections marked.")
+              help="Write a range-azimuth heatmap (dB) with the detections marked, in the "
+                   "format its suffix names (.png, .pdf, .svg, .jpg, .tif, .webp, .eps, ...); "
+                   "its folder must exist.")
 @click.option("--static-removal", is_flag=True,
               help="Subtract the mean over loops first: report moving reflectors only.")
 @click.option("--pfa", type=click.FloatRange(min=0, max=1, min_open=True, max_open=True),
@@ -42,6 +44,7 @@ def command(capture: Path, frame_index: int | None, as_json: bool, plot_path: Pa
     from ..io.capture import load_capture
     from ..radar.detect import detect_targets
 
+    plot_format = None if plot_path is None else _plot_format(plot_path)
     loaded = load_capture(capture, truth=False)
     try:
         loaded.array.azimuth_ula()
@@ -60,7 +63,7 @@ def command(capture: Path, frame_index: int | None, as_json: bool, plot_path: Pa
     rows = [d.to_json_dict() for d in detections]
     if plot_path is not None:
         _write_plot(plot_path, cube, loaded, rows, remove_static=static_removal,
-                    title=f"{loaded.root.name} frame {index}")
+                    title=f"{loaded.root.name} frame {index}", plot_format=plot_format)
     if as_json:
         click.echo(json.dumps({"detections": [{k: row[k] for k in _JSON_KEYS} for row in rows]}))
         return
@@ -77,9 +80,42 @@ def command(capture: Path, frame_index: int | None, as_json: bool, plot_path: Pa
         click.echo(f"wrote {plot_path}")
 
 
+_UNWRITABLE_PLOT_FORMATS = frozenset({"pgf"})
+"""Formats matplotlib lists but cannot write here: pgf needs a LaTeX install to measure
+the labels' text."""
+
+
+def _plot_format(path: Path) -> str:
+    """The matplotlib format of ``--plot PATH`` (its suffix), checked before any work.
+
+    Raises
+    ------
+    InputError
+        The folder does not exist (it is not created), or the suffix is not a format
+        matplotlib writes; the message lists the accepted suffixes.
+    """
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+
+    from ..errors import InputError
+
+    folder = path.absolute().parent
+    if not folder.is_dir():
+        raise InputError(path, "--plot folder", expected="an existing folder",
+                         found=f"{folder} is a file" if folder.exists()
+                         else f"{folder} does not exist")
+    formats = sorted(set(FigureCanvasAgg.get_supported_filetypes()) - _UNWRITABLE_PLOT_FORMATS)
+    plot_format = path.suffix.lower().lstrip(".")
+    if plot_format not in formats:
+        raise InputError(path, "--plot suffix",
+                         expected=f"an image format: {', '.join('.' + f for f in formats)}",
+                         found=path.suffix or "none")
+    return plot_format
+
+
 def _write_plot(path: Path, cube: np.ndarray, loaded, rows: list[dict], *,
-                remove_static: bool, title: str) -> None:
-    """Range-azimuth heatmap in dB (FFT beamformer), detections as circles; atomic PNG."""
+                remove_static: bool, title: str, plot_format: str) -> None:
+    """Range-azimuth heatmap in dB (FFT beamformer), detections as circles; written
+    atomically in ``plot_format`` (a matplotlib format name, e.g. ``"png"``)."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -108,5 +144,5 @@ def _write_plot(path: Path, cube: np.ndarray, loaded, rows: list[dict], *,
     axes.set_ylabel("range (m)")
     axes.set_title(title)
     with atomic_open(path, "wb") as handle:
-        figure.savefig(handle, format="png", dpi=100)
+        figure.savefig(handle, format=plot_format, dpi=100)
     plt.close(figure)

@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import errno
 import os
+import re
 import shutil
 from os import PathLike
 from pathlib import Path
@@ -44,9 +45,15 @@ from .segmentation import read_segmentation
 
 __all__ = ["assemble_capture"]
 
-_CONVERTIBLE_IMAGE_MODES = {"RGB": "8-bit RGB", "L": "8-bit greyscale", "P": "palette"}
+_CONVERTIBLE_IMAGE_MODES = ("RGB", "RGBA", "L", "LA", "P", "PA")
 """Pillow modes of a camera frame that become 8-bit RGB without a choice of scale
-(CAPTURE_FORMAT.md: ``image.png`` is 8-bit RGB); a 16-bit or float frame is refused."""
+(CAPTURE_FORMAT.md: ``image.png`` is 8-bit RGB): 8-bit colour, greyscale or palette, an
+alpha channel dropped (a camera frame has no meaningful alpha). A 16-bit or float frame
+is refused: its scaling to 8 bits would be a guess."""
+
+_DEEP_SAMPLES = re.compile(r";(16|32)")
+"""A Pillow raw mode of 16- or 32-bit samples (``RGB;16B``): Pillow opens a 16-bit RGB
+PNG or TIFF as mode ``RGB``, keeping only the high bytes."""
 
 
 def assemble_capture(
@@ -161,17 +168,29 @@ def _image_conversion(path: Path, camera: CameraModel) -> bool:
     try:
         with Image.open(path) as picture:
             fmt, mode, size = picture.format, picture.mode, picture.size
+            raw_mode = _raw_mode(picture)
     except OSError as exc:
         raise InputError(path, "camera frame", expected="an image file Pillow reads",
                          found=str(exc)) from None
-    if mode not in _CONVERTIBLE_IMAGE_MODES:
+    deep = _DEEP_SAMPLES.search(raw_mode)
+    if mode not in _CONVERTIBLE_IMAGE_MODES or deep:
         raise InputError(path, "camera frame mode",
-                         expected=" or ".join(_CONVERTIBLE_IMAGE_MODES.values()), found=mode)
+                         expected="8-bit RGB, RGBA, greyscale (L, LA) or palette (P, PA)",
+                         found=f"{mode}, {deep.group(1)}-bit samples" if deep else mode)
     if size != (camera.width, camera.height):
         raise InputError(path, "camera frame size (width x height)",
                          expected=f"{camera.width}x{camera.height} (camera)",
                          found=f"{size[0]}x{size[1]}")
     return not (fmt == "PNG" and mode == "RGB")
+
+
+def _raw_mode(picture: Image.Image) -> str:
+    """The samples' layout in the file (``RGB;16B``), from its first tile ('' if none)."""
+    if not picture.tile:
+        return ""
+    args = picture.tile[0][3]  # (codec, extents, offset, args): args is or starts with it
+    raw = args[0] if isinstance(args, tuple) and args else args
+    return raw if isinstance(raw, str) else ""
 
 
 def _checked_copies(camera: CameraModel | None, **sources) -> dict[str, Path]:

@@ -10,7 +10,7 @@ aligns its phase (and optionally its amplitude).
 Modules
 -------
 - ``board``: the cascade's channel counts, TI's TX order and default ADC rate, and the
-  constants of TI's search window.
+  constants of TI's search window (:data:`SEARCH_HALF_WIDTH_M`).
 - ``estimate``: :func:`estimate_calibration` from a reflector capture, with TI's
   :func:`ti_hann_window` and :func:`ti_search_window`.
 - ``ti_mat``: :func:`calibration_from_ti_mat` (TI's ``calibrateResults*.mat``).
@@ -29,7 +29,13 @@ calibrated with a corner reflector at 5 m as described in TI's cascade user guid
 from __future__ import annotations
 
 from .apply import apply_calibration, calibration_correction
-from .board import MMWCAS_N_RX, MMWCAS_N_TX, TI_DEFAULT_SAMPLE_RATE_HZ, TI_DEFAULT_TX_ORDER
+from .board import (
+    MMWCAS_N_RX,
+    MMWCAS_N_TX,
+    SEARCH_HALF_WIDTH_M,
+    TI_DEFAULT_SAMPLE_RATE_HZ,
+    TI_DEFAULT_TX_ORDER,
+)
 from .checks import CHANNEL_PEAK_OFFSET_M, channels_off_the_reflector
 from .estimate import estimate_calibration, ti_hann_window, ti_search_window
 from .ti_mat import calibration_from_ti_mat
@@ -47,4 +53,5 @@ __all__ = [
     "MMWCAS_N_RX",
     "TI_DEFAULT_TX_ORDER",
     "TI_DEFAULT_SAMPLE_RATE_HZ",
+    "SEARCH_HALF_WIDTH_M",
 ]

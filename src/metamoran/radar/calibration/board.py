@@ -20,5 +20,5 @@ _TI_SPEED_OF_LIGHT_M_PER_S = 3e8
 """TI's ``genCalibrationMatrixCascade/dataPath.m`` writes c as 3e8 in the search-window
 formula; keeping it reproduces TI's bins exactly (REFERENCE.md §1)."""
 
-_SEARCH_HALF_WIDTH_M = 2.0
+SEARCH_HALF_WIDTH_M = 2.0
 """TI searches the reflector's peak within target range ± 2 m (``dataPath.m``)."""

@@ -5,6 +5,7 @@ the peak in TI's search window, per (TX, RX) channel.
 
 from __future__ import annotations
 
+import math
 from os import PathLike
 
 import numpy as np
@@ -12,7 +13,7 @@ import numpy as np
 from ...errors import InputError
 from ...types import RadarCalibration
 from ..config import RadarConfig
-from .board import _SEARCH_HALF_WIDTH_M, _TI_SPEED_OF_LIGHT_M_PER_S, MMWCAS_N_RX, MMWCAS_N_TX
+from .board import _TI_SPEED_OF_LIGHT_M_PER_S, MMWCAS_N_RX, MMWCAS_N_TX, SEARCH_HALF_WIDTH_M
 
 
 def ti_hann_window(n_samples: int) -> np.ndarray:
@@ -83,25 +84,54 @@ def ti_search_window(
     ----------
     TI ``genCalibrationMatrixCascade/dataPath.m``; REFERENCE.md §1.
     """
-    if target_range_m < _SEARCH_HALF_WIDTH_M:
-        raise InputError(
-            None, "target_range_m", expected=f">= {_SEARCH_HALF_WIDTH_M} m (search ±2 m)",
-            found=target_range_m,
-        )
-    if interp < 1:
-        raise InputError(None, "interp", expected=">= 1", found=interp)
+    _check_search_options(target_range_m=target_range_m, interp=interp)
     n_bins = n_samples * interp
     bins_per_m = n_bins * 2.0 * abs(slope_hz_per_s) / (_TI_SPEED_OF_LIGHT_M_PER_S * sample_rate_hz)
-    first_1based = _matlab_round((target_range_m - _SEARCH_HALF_WIDTH_M) * bins_per_m + 1)
-    last_1based = _matlab_round((target_range_m + _SEARCH_HALF_WIDTH_M) * bins_per_m + 1)
+    first_1based = _matlab_round((target_range_m - SEARCH_HALF_WIDTH_M) * bins_per_m + 1)
+    last_1based = _matlab_round((target_range_m + SEARCH_HALF_WIDTH_M) * bins_per_m + 1)
     if last_1based > n_bins:
         max_range_m = (n_bins - 1) / bins_per_m
         raise InputError(
             None, "target_range_m + 2 m (search window end)",
             expected=f"<= {max_range_m:.2f} m (the spectrum's last bin)",
-            found=f"{target_range_m + _SEARCH_HALF_WIDTH_M:.2f} m",
+            found=f"{target_range_m + SEARCH_HALF_WIDTH_M:.2f} m",
         )
     return first_1based - 1, last_1based - 1
+
+
+def _check_search_options(*, target_range_m: float, interp: int) -> None:
+    """Refuse a reflector range or a zero-padding factor that TI's search cannot use.
+
+    Parameters
+    ----------
+    target_range_m : float
+        Nominal reflector range: finite and at least the search's half width (2 m).
+    interp : int
+        Zero-padding factor: an integer >= 1.
+
+    Raises
+    ------
+    InputError
+        Naming ``target_range_m`` or ``interp``; callers check before reading any data.
+    """
+    if not (math.isfinite(target_range_m) and target_range_m >= SEARCH_HALF_WIDTH_M):
+        raise InputError(
+            None, "target_range_m",
+            expected=f"a finite number >= {SEARCH_HALF_WIDTH_M:g} (m; the search is "
+                     f"±{SEARCH_HALF_WIDTH_M:g} m)",
+            found=target_range_m,
+        )
+    if isinstance(interp, bool) or not isinstance(interp, int | np.integer) or interp < 1:
+        raise InputError(None, "interp", expected="an integer >= 1", found=interp)
+
+
+def _search_window_of(source: str | PathLike | None, **window) -> tuple[int, int]:
+    """:func:`ti_search_window` of ``source``'s chirps; its errors name ``source``
+    (a window past the last bin depends on the data, not only on the arguments)."""
+    try:
+        return ti_search_window(**window)
+    except InputError as exc:
+        raise InputError(source, exc.what, expected=exc.expected, found=exc.found) from None
 
 
 def _matlab_round(value: float) -> int:
@@ -184,7 +214,9 @@ def estimate_calibration(
     Raises
     ------
     InputError
-        A channel whose peak is zero or not finite (an all-zero or corrupt frame): its
+        ``target_range_m`` or ``interp`` out of range (checked first; the message names
+        no file); a search window past the spectrum's last bin (naming ``source``); a
+        channel whose peak is zero or not finite (an all-zero or corrupt frame): its
         phase offset would be NaN.
 
     Notes
@@ -199,14 +231,12 @@ def estimate_calibration(
     TI ``genCalibrationMatrixCascade`` (``dataPath.m``, ``radar_fft_find_peak.m``);
     REFERENCE.md §1; paper Sec. 8 ("Calibration").
     """
+    _check_search_options(target_range_m=target_range_m, interp=interp)
     cube = _check_cube(cube, n_samples=config.n_samples)
     n_samples = cube.shape[3]
-    first_bin, last_bin = ti_search_window(
-        n_samples=n_samples,
-        slope_hz_per_s=config.slope_hz_per_s,
-        sample_rate_hz=config.sample_rate_hz,
-        target_range_m=target_range_m,
-        interp=interp,
+    first_bin, last_bin = _search_window_of(
+        source, n_samples=n_samples, slope_hz_per_s=config.slope_hz_per_s,
+        sample_rate_hz=config.sample_rate_hz, target_range_m=target_range_m, interp=interp,
     )
     mean_chirp = cube.astype(np.complex128).mean(axis=0)  # (12, 16, N)
     spectrum = _range_spectrum(mean_chirp, interp=interp)

@@ -12,7 +12,7 @@ import numpy as np
 from ...errors import InputError
 from ...types import RadarCalibration
 from .board import MMWCAS_N_RX, MMWCAS_N_TX, TI_DEFAULT_SAMPLE_RATE_HZ, TI_DEFAULT_TX_ORDER
-from .estimate import _check_peaks, _find_peaks, ti_search_window
+from .estimate import _check_peaks, _check_search_options, _find_peaks, _search_window_of
 
 
 def calibration_from_ti_mat(
@@ -51,9 +51,10 @@ def calibration_from_ti_mat(
     Raises
     ------
     InputError
-        Not a MAT file; ``calibResult``/``params`` or their fields missing; ``Rx_fft`` of
-        another shape; a channel whose peak is zero or not finite (its phase offset
-        would be NaN).
+        ``target_range_m``, ``interp`` or ``sample_rate_hz`` out of range (checked before
+        the file is read; the message names no file); not a MAT file;
+        ``calibResult``/``params`` or their fields missing; ``Rx_fft`` of another shape;
+        a channel whose peak is zero or not finite (its phase offset would be NaN).
 
     Notes
     -----
@@ -68,6 +69,10 @@ def calibration_from_ti_mat(
     TI ``genCalibrationMatrixCascade/dataPath.m``; REFERENCE.md §1.
     """
     path = Path(path)
+    _check_search_options(target_range_m=target_range_m, interp=interp)
+    if sample_rate_hz is not None and not (np.isfinite(sample_rate_hz) and sample_rate_hz > 0):
+        raise InputError(None, "sample_rate_hz", expected="a finite number > 0",
+                         found=sample_rate_hz)
     calib_result, params = _load_ti_mat(path)
     spectrum = _mat_field(path, calib_result, "calibResult", "Rx_fft")
     spectrum = np.asarray(spectrum)
@@ -86,13 +91,10 @@ def calibration_from_ti_mat(
     slope_hz_per_s = slope_mhz_per_us * 1e12
     sample_rate_hz = _mat_sample_rate(path, params, sample_rate_hz)
     n_samples = spectrum.shape[0] // interp
-    try:
-        first_bin, last_bin = ti_search_window(
-            n_samples=n_samples, slope_hz_per_s=slope_hz_per_s, sample_rate_hz=sample_rate_hz,
-            target_range_m=target_range_m, interp=interp,
-        )
-    except InputError as exc:
-        raise InputError(path, exc.what, expected=exc.expected, found=exc.found) from None
+    first_bin, last_bin = _search_window_of(
+        path, n_samples=n_samples, slope_hz_per_s=slope_hz_per_s, sample_rate_hz=sample_rate_hz,
+        target_range_m=target_range_m, interp=interp,
+    )
     spectrum_tx_rx = np.transpose(spectrum, (2, 1, 0))  # (12, 16, 5N)
     range_bin, peak_value = _find_peaks(spectrum_tx_rx, first_bin, last_bin)
     _check_peaks(peak_value, path)
