@@ -332,6 +332,8 @@ def test_resume_skips_what_is_up_to_date_and_reruns_what_changed(bundle, tmp_pat
     assert main([*args, "--resume"]) == 0  # nothing changed: nothing rewritten
     assert capsys.readouterr().out == f"{out / 'result.json'} (up to date: --resume)\n"
     assert _identity(out / "result.json") == written
+    assert main([*args, "--frame", "1", "--resume"]) == 0  # radar.frame: the same run
+    assert capsys.readouterr().out == f"{out / 'result.json'} (up to date: --resume)\n"
 
     assert main(args) == 0  # without --resume the run is redone
     assert _identity(out / "result.json") != written

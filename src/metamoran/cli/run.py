@@ -394,9 +394,27 @@ def _record(capture: Path, out_dir: Path, settings: RunSettings, code: str,
     from ..fusion.figures import FIGURE_NAMES
     from ..io.run_record import run_record
 
-    return run_record(capture, options=settings.recorded_options(), code_version=code,
+    options = settings.recorded_options()
+    if options["frame_index"] is not None and options["frame_index"] == _manifest_frame(
+            capture):
+        options["frame_index"] = None  # --frame naming radar.frame: the same run
+    return run_record(capture, options=options, code_version=code,
                       out_dir=out_dir, owned_names=(*_OWNED_NAMES, *FIGURE_NAMES),
                       skipped_dirs=batch_out_dirs)
+
+
+def _manifest_frame(capture: Path) -> int | None:
+    """``radar.frame`` of the capture's ``capture.json`` (its default when absent), or
+    None when the manifest cannot be read (the run then says why)."""
+    import json
+
+    from ..io.capture import DEFAULT_FRAME_INDEX
+
+    try:
+        radar = json.loads((capture / "capture.json").read_text())["radar"]
+        return int(radar.get("frame", DEFAULT_FRAME_INDEX))
+    except (OSError, ValueError, TypeError, KeyError, AttributeError):
+        return None
 
 
 def _up_to_date_line(capture: Path, out_dir: Path, settings: RunSettings, code: str,
