@@ -114,6 +114,7 @@ def test_workers_run_scenes_with_one_blas_thread_and_glibc_malloc_defaults(
     from eval_support.tasks import thread_settings
 
     monkeypatch.delenv("MALLOC_TRIM_THRESHOLD_", raising=False)
+    before = signal.getsignal(signal.SIGINT)  # SIG_IGN already when run in the background
     outcomes = run_scenes([{"index": 0}, {"index": 1}], thread_settings, tmp_path / "cache",
                           workers=2, progress=False, version="threads")
     for outcome in outcomes:
@@ -124,7 +125,7 @@ def test_workers_run_scenes_with_one_blas_thread_and_glibc_malloc_defaults(
         assert outcome.result["malloc_trim_threshold"] is None
         # Ctrl-C reaches the parent only (a traceback per worker otherwise)
         assert outcome.result["sigint"] is True
-    assert signal.getsignal(signal.SIGINT) is signal.default_int_handler  # restored
+    assert signal.getsignal(signal.SIGINT) == before  # restored
 
 
 def _fake_package(root: Path) -> Path:
