@@ -179,9 +179,10 @@ def single_threaded_blas():
     and for ``metamoran run`` in its own process: a BLAS reduction's summation order
     depends on its thread count, so a capture gives the same bytes whether it runs
     alone, in a serial batch, on a Dask worker or in the evaluation (measured: one
-    depth-image coordinate 5.5602 against 5.5603 m otherwise), and one thread was not
-    slower on the pipeline's array sizes (a depth-los capture on the 2-core machine:
-    12.4 and 15.1 s wall with one thread, 35.8 and 15.5 s with two; notes/io.md).
+    depth-image coordinate 5.5602 against 5.5603 m otherwise). The price on the 2-core
+    machine is small: ``run_pipeline`` on a depth-los capture took a median 12.37 s wall
+    (12.22 s CPU) with one thread against 11.97 s (23.43 s CPU) with two, 3 runs each
+    (notes/io.md, session 17).
     """
     try:
         from threadpoolctl import threadpool_limits
