@@ -295,7 +295,8 @@ def run_captures(captures: Sequence[Path], out_dir: Path, settings: RunSettings,
     names = [Path(os.path.abspath(c)).name for c in captures]
     clashes = sorted({n for n in names if names.count(n) > 1})
     if clashes:
-        found = "; ".join(f"{name}: " + ", ".join(str(c) for c in captures if c.name == name)
+        named = list(zip(names, captures, strict=True))
+        found = "; ".join(f"{name}: {', '.join(str(c) for n, c in named if n == name)}"
                           for name in clashes)
         raise InputError(None, "captures", expected="distinct folder names (each names its "
                          "output subfolder)", found=found)
