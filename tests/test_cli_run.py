@@ -375,20 +375,20 @@ def test_resume_in_a_batch_runs_only_the_captures_not_done(several, tmp_path, ca
 
 def test_resume_check_that_cannot_read_the_capture_leaves_it_to_the_run(bundle, tmp_path,
                                                                        monkeypatch):
-    import metamoran.cli.run as run
+    from metamoran.runs import RunSettings, code_version, record
 
     path, _ = bundle
     out = tmp_path / "out"
     assert main(["run", str(path), "--out", str(out), "--no-figures", "--objects", "1"]) == 0
-    settings = run.RunSettings(object_ids=(1,), figures=False, resume=True)
-    code = run._code_version()
-    assert run._up_to_date_line(path, out, settings, code) is not None
+    settings = RunSettings(object_ids=(1,), figures=False, resume=True)
+    code = code_version()
+    assert record.is_up_to_date(path, out, settings, code)
 
     def unreadable(*args, **kwargs):
         raise PermissionError(13, "Permission denied", str(path / "adc.npy"))
 
-    monkeypatch.setattr(run, "_record", unreadable)
-    assert run._up_to_date_line(path, out, settings, code) is None
+    monkeypatch.setattr(record, "run_record_of", unreadable)
+    assert not record.is_up_to_date(path, out, settings, code)
 
 
 def test_resume_with_the_batch_output_inside_one_of_its_captures(several, tmp_path,
@@ -430,3 +430,26 @@ def test_the_pipeline_runs_with_one_blas_thread_as_on_the_workers(bundle, tmp_pa
     assert main(["run", str(path), "--out", str(tmp_path / "o"), "--no-figures",
                  "--objects", "1"]) == 0
     assert seen and seen[0] and all(n == 1 for n in seen[0])  # numpy's BLAS at least
+
+
+def test_the_runs_library_reports_each_capture_and_what_became_of_it(several, tmp_path):
+    from metamoran.runs import CaptureOutcome, RunSettings, run_captures
+
+    root, single = several
+    captures = [root / "north", root / "broken"]
+    seen: list[CaptureOutcome] = []
+    settings = RunSettings(object_ids=(1,), figures=False)
+    outcome = run_captures(captures, tmp_path / "out", settings, workers=1,
+                           report=seen.append)
+    assert outcome.run == (root / "north",) and outcome.failed == (root / "broken",)
+    by_capture = {o.capture: o for o in seen}
+    north = by_capture[root / "north"].run
+    assert north.result_path == tmp_path / "out" / "north" / "result.json"
+    (obj,) = north.objects
+    assert (obj.id, obj.label, obj.status) == (1, "person", "ok")
+    assert round(obj.depth_m, 4) == single["objects"][0]["depth_m"]  # result.json: 4 digits
+    assert not by_capture[root / "broken"].ok
+    assert "capture.json" in by_capture[root / "broken"].error
+    again = run_captures(captures[:1], tmp_path / "out",
+                         RunSettings(object_ids=(1,), figures=False, resume=True), workers=1)
+    assert again.up_to_date == (root / "north",) and again.run == ()

@@ -10,6 +10,8 @@ mmWave and Camera System for Long-Range Depth Imaging", arXiv 2106.07856):
 ``vision``  segmentation and monocular depth front-ends (files, transformers models)
 ``calib``   camera intrinsics and radar-camera extrinsics
 ``fusion``  the Metamoran pipeline (paper Sec. 5-7)
+``runs``    the pipeline on capture folders into output folders, one or a batch
+            (``run.json``, resume, local vision models, Dask)
 ``eval``    metrics and the paper's evaluation suite
 ``cli``     the ``metamoran`` command
 """

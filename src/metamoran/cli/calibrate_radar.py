@@ -114,18 +114,12 @@ def warn_channels_off_the_reflector(calibration, *, command: str, source: str = 
     """A warning on stderr naming how many channels of ``calibration`` peaked away from
     the reflector (:func:`metamoran.radar.calibration.channels_off_the_reflector`);
     ``source`` names the file when the command did not make it."""
-    from ..radar.calibration import CHANNEL_PEAK_OFFSET_M, channels_off_the_reflector
+    from ..radar.calibration import off_reflector_warning
 
-    off = channels_off_the_reflector(calibration)
-    if off is None or not off.any():
-        return
-    worst = [f"TX{t + 1}/RX{r + 1}" for t, r in np.argwhere(off)[:3]]
-    click.echo(
-        f"metamoran {command}: warning: {source + ': ' if source else ''}{int(off.sum())} "
-        f"of {off.size} channels peak more than {CHANNEL_PEAK_OFFSET_M:.2f} m from the "
-        f"reference ({', '.join(worst)}{', ...' if off.sum() > 3 else ''}): they did not "
-        "see the reflector as their strongest return; record again (docs/calibration.md)",
-        err=True)
+    message = off_reflector_warning(calibration)
+    if message is not None:
+        click.echo(f"metamoran {command}: warning: {source + ': ' if source else ''}"
+                   f"{message}", err=True)
 
 
 def _summary(calibration, out_path: Path) -> str:

@@ -16,7 +16,7 @@ Modules
 - ``ti_mat``: :func:`calibration_from_ti_mat` (TI's ``calibrateResults*.mat``).
 - ``apply``: :func:`apply_calibration`, :func:`calibration_correction`.
 - ``checks``: :func:`channels_off_the_reflector`, the channels of a calibration that
-  did not see the reflector.
+  did not see the reflector, and :func:`off_reflector_warning`, the sentence saying so.
 
 References
 ----------
@@ -36,7 +36,11 @@ from .board import (
     TI_DEFAULT_SAMPLE_RATE_HZ,
     TI_DEFAULT_TX_ORDER,
 )
-from .checks import CHANNEL_PEAK_OFFSET_M, channels_off_the_reflector
+from .checks import (
+    CHANNEL_PEAK_OFFSET_M,
+    channels_off_the_reflector,
+    off_reflector_warning,
+)
 from .estimate import estimate_calibration, ti_hann_window, ti_search_window
 from .ti_mat import calibration_from_ti_mat
 
@@ -48,6 +52,7 @@ __all__ = [
     "ti_search_window",
     "ti_hann_window",
     "channels_off_the_reflector",
+    "off_reflector_warning",
     "CHANNEL_PEAK_OFFSET_M",
     "MMWCAS_N_TX",
     "MMWCAS_N_RX",

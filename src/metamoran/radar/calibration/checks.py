@@ -1,5 +1,6 @@
 """:func:`channels_off_the_reflector`: the channels of a calibration whose peak is not the
-reflector's (their range offset from the reference is more than the board's routing).
+reflector's (their range offset from the reference is more than the board's routing);
+:func:`off_reflector_warning`, the sentence that tells the user.
 """
 
 from __future__ import annotations
@@ -51,3 +52,17 @@ def channels_off_the_reflector(
     reference_bin = calibration.range_bin[tuple(calibration.reference)]
     offset_m = np.abs(np.asarray(calibration.range_bin) - reference_bin) * metres_per_bin
     return offset_m > max_offset_m
+
+
+def off_reflector_warning(calibration: RadarCalibration) -> str | None:
+    """The warning for a calibration some of whose channels peaked away from the
+    reflector (:func:`channels_off_the_reflector`), naming up to three; None when there
+    are none or the calibration cannot tell."""
+    off = channels_off_the_reflector(calibration)
+    if off is None or not off.any():
+        return None
+    worst = [f"TX{t + 1}/RX{r + 1}" for t, r in np.argwhere(off)[:3]]
+    return (f"{int(off.sum())} of {off.size} channels peak more than "
+            f"{CHANNEL_PEAK_OFFSET_M:.2f} m from the reference ({', '.join(worst)}"
+            f"{', ...' if off.sum() > 3 else ''}): they did not see the reflector as their "
+            "strongest return; record again (docs/calibration.md)")
