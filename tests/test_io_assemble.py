@@ -349,3 +349,17 @@ def test_a_calibration_whose_channels_missed_the_reflector_is_bundled_with_a_war
         f"metamoran bundle: warning: {path}: 1 of 192 channels peak more than 0.10 m from "
         "the reference (TX1/RX6): they did not see the reflector as their strongest "
         "return; record again (docs/calibration.md)\n")
+    # run says it too: as it goes for one capture, in the capture's outcome in a batch
+    warning = ("1 of 192 channels peak more than 0.10 m from the reference (TX1/RX6): they "
+               "did not see the reflector as their strongest return; record again "
+               "(docs/calibration.md)")
+    assert main(["run", str(out), "--out", str(tmp_path / "r"), "--no-figures"]) == 0
+    assert f"metamoran run: warning: {out}: {warning}\n" in capsys.readouterr().err
+    import shutil
+
+    shutil.copytree(out, tmp_path / "again")
+    assert main(["run", str(out), str(tmp_path / "again"), "--out", str(tmp_path / "b"),
+                 "--no-figures", "--workers", "1"]) == 0
+    err = capsys.readouterr().err.splitlines()
+    for capture in (out, tmp_path / "again"):
+        assert f"metamoran run: warning: {capture}: {warning}" in err
