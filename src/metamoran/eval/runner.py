@@ -302,7 +302,12 @@ def dask_client(*, workers: int | None = None, scheduler: str | None = None):
     watches it) and is started under :data:`DASK_MALLOC_OVERRIDES`. Its scheduler still
     serves health checks over HTTP, on port 8787 or, when another cluster holds that,
     on a free one; Dask's warning about the latter is not passed on (two batches at
-    once are normal here).
+    once are normal here). Dask's own logs are silenced below CRITICAL, in the workers
+    too: every failure reaches the user through the scene records or the batch's
+    outcomes, a worker's death included (``KilledWorker`` from its future), while what
+    Dask logs is the noise of closing a cluster (tasks cancelled by Ctrl-C, a worker's
+    heartbeat to a scheduler already closed, with its traceback). Ctrl-C reaches the
+    parent only (:func:`_workers_deaf_to_ctrl_c`).
     """
     import warnings
 
@@ -319,7 +324,7 @@ def dask_client(*, workers: int | None = None, scheduler: str | None = None):
             cluster = LocalCluster(n_workers=workers or os.cpu_count() or 1,
                                    threads_per_worker=1, processes=True,
                                    dashboard_address=None, env=WORKER_THREAD_ENV,
-                                   silence_logs=logging.ERROR)
+                                   silence_logs=logging.CRITICAL)
         client = Client(cluster)
     try:
         yield client

@@ -135,10 +135,14 @@ def run_captures(captures: Sequence[Path], out_dir: Path, settings: RunSettings,
         from ..eval.runner import dask_client
 
         with dask_client(workers=min(n_workers, len(jobs))) as client:
-            futures = [client.submit(_run_one, c, o, settings, code, out_dirs, pure=False)
-                       for c, o in jobs]
+            futures = {client.submit(_run_one, c, o, settings, code, out_dirs, pure=False): c
+                       for c, o in jobs}
             for future in as_completed(futures):
-                known(future.result())
+                try:
+                    known(future.result())
+                except Exception as exc:  # noqa: BLE001 - its worker died (KilledWorker)
+                    known(CaptureOutcome(futures[future], error=_one_line(exc,
+                                                                         futures[future])))
     return BatchOutcome(
         run=tuple(c for c in captures if c in outcomes and outcomes[c].ok
                   and not outcomes[c].run.up_to_date),
