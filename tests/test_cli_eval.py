@@ -89,3 +89,16 @@ def test_eval_exits_non_zero_when_no_capture_could_be_scored(tmp_path, fixed_ver
                  "--workers", "1", "--quiet", "--no-figures"]) == 2
     assert "no scene could be scored" in capsys.readouterr().err
     assert json.loads((out / "results.json").read_text())["n_failed"] == 1
+
+
+def test_report_only_refuses_the_options_of_a_run_and_only_names_the_scenarios(
+        tmp_path, capsys):
+    assert main(["eval", "--out", str(tmp_path), "--report-only", "--limit", "5",
+                 "--only", "depth-los"]) == 2
+    assert capsys.readouterr().err.strip() == (
+        "metamoran: error: --report-only (expected no options of a run (the report is of "
+        "the saved run), found --limit, --only)")
+    assert main(["eval", "--out", str(tmp_path / "o"), "--only", "nothing-like-it"]) == 2
+    err = capsys.readouterr().err.strip()
+    assert "no scene of nothing-like-it (the scenes' scenarios: depth-los, depth-plos, " in err
+    assert "\n" not in err

@@ -34,7 +34,8 @@ import click
 @click.option("--no-figures", is_flag=True, help="Skip the figures (faster).")
 @click.option("--report-only", is_flag=True,
               help="Re-render results.json / report.md from OUT/outcomes.json (or, after an "
-                   "interrupted run, from the scenes cached in OUT/cache/).")
+                   "interrupted run, from the scenes cached in OUT/cache/); the options of "
+                   "a run (--limit, --only, ...) are refused with it.")
 @click.option("--quiet", is_flag=True, help="No progress bar.")
 def command(suite: str, out_dir: Path, limit: int | None, workers: int | None,
             scheduler: str | None, captures_dir: Path | None, only_scenarios: tuple[str, ...],
@@ -65,10 +66,18 @@ def command(suite: str, out_dir: Path, limit: int | None, workers: int | None,
     if report_only:
         from ..errors import InputError
 
+        run_options = [name for name, given in (
+            ("--suite", suite != "paper"), ("--limit", limit is not None),
+            ("--workers", workers is not None), ("--scheduler", scheduler is not None),
+            ("--captures", captures_dir is not None), ("--only", bool(only_scenarios)),
+            ("--seed", seed != 0), ("--moving-frames", moving_frames != 1)) if given]
+        if run_options:
+            raise InputError(None, "--report-only", expected="no options of a run (the "
+                             "report is of the saved run)", found=", ".join(run_options))
         if outcomes_path.exists():
             saved = _saved_outcomes(outcomes_path)
         else:  # an interrupted run: report what its workers cached
-            saved = _saved_from_cache(out_dir / "cache", limit)
+            saved = _saved_from_cache(out_dir / "cache")
             if not saved["outcomes"]:
                 raise InputError(outcomes_path, "outcomes", expected="a previous run",
                                  found="missing (and no cached scenes)")
@@ -86,9 +95,11 @@ def command(suite: str, out_dir: Path, limit: int | None, workers: int | None,
             except ValueError as exc:
                 raise click.BadParameter(str(exc), param_hint="--suite") from None
         if only_scenarios:
+            present = sorted({str(s.get("scenario")) for s in specs})
             specs = [s for s in specs if s.get("scenario") in only_scenarios]
             if not specs:
-                raise click.BadParameter(f"no scene of {', '.join(only_scenarios)}",
+                raise click.BadParameter(f"no scene of {', '.join(only_scenarios)} (the "
+                                         f"scenes' scenarios: {', '.join(present)})",
                                          param_hint="--only")
         if limit is not None:
             specs = stratified_subset(specs, limit)
@@ -108,8 +119,8 @@ def command(suite: str, out_dir: Path, limit: int | None, workers: int | None,
     dm = doc["depth_error_m"]["metamoran"]
     im = doc["imaging_error_m"]["metamoran"]
     click.echo(f"{doc['n_ok']} of {doc['n_scenes']} scenes scored, {doc['n_failed']} failed; "
-               f"Metamoran depth error median {_fmt(dm['median'])} m mean {_fmt(dm['mean'])} m "
-               f"(n={dm['n']}), imaging error median {_fmt(im['median'])} m "
+               f"Metamoran depth error median {_fmt(dm['median'])} mean {_fmt(dm['mean'])} "
+               f"(n={dm['n']}), imaging error median {_fmt(im['median'])} "
                f"(n={im['n']})")
     click.echo(f"wrote {paths['results']} and {paths['report']}")
     if doc["n_scenes"] and not doc["n_ok"]:
@@ -154,7 +165,7 @@ def _saved_outcomes(path: Path) -> dict:
     return saved
 
 
-def _saved_from_cache(cache_dir: Path, limit: int | None) -> dict:
+def _saved_from_cache(cache_dir: Path) -> dict:
     """Every successful scene record the workers cached (any code version)."""
     outcomes = []
     for path in sorted(cache_dir.glob("*.json")):
@@ -164,9 +175,10 @@ def _saved_from_cache(cache_dir: Path, limit: int | None) -> dict:
             continue
         if isinstance(record, dict) and record.get("ok"):
             outcomes.append(dict(record, cached=True))
-    return {"suite": "paper (interrupted run, cached scenes)", "limit": limit,
+    return {"suite": "paper (interrupted run, cached scenes)", "limit": None,
             "version": None, "outcomes": outcomes}
 
 
-def _fmt(value) -> str:
-    return "n/a" if value is None else f"{value:.3f}"
+def _fmt(value_m) -> str:
+    """A length in metres for the summary line, or n/a."""
+    return "n/a" if value_m is None else f"{value_m:.3f} m"
