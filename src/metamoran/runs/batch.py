@@ -34,16 +34,30 @@ class CaptureOutcome:
 
 @dataclass(frozen=True)
 class BatchOutcome:
-    """What became of each capture of a batch (:func:`run_captures`)."""
+    """What became of each capture of a batch (:func:`run_captures`): its outcomes in
+    the order the captures were given."""
 
-    run: tuple[Path, ...] = ()
-    up_to_date: tuple[Path, ...] = ()
-    failed: tuple[Path, ...] = ()
+    outcomes: tuple[CaptureOutcome, ...] = ()
+
+    @property
+    def run(self) -> tuple[Path, ...]:
+        """The captures run."""
+        return tuple(o.capture for o in self.outcomes if o.ok and not o.run.up_to_date)
+
+    @property
+    def up_to_date(self) -> tuple[Path, ...]:
+        """The captures left as they were (``resume``)."""
+        return tuple(o.capture for o in self.outcomes if o.ok and o.run.up_to_date)
+
+    @property
+    def failed(self) -> tuple[Path, ...]:
+        """The captures that failed."""
+        return tuple(o.capture for o in self.outcomes if not o.ok)
 
     def summary(self) -> str:
         """One line: the counts, and the captures that failed (those to look at among a
         long batch's lines)."""
-        total = len(self.run) + len(self.up_to_date) + len(self.failed)
+        total = len(self.outcomes)
         parts = [f"{len(self.run)} run"]
         if self.up_to_date:
             parts.append(f"{len(self.up_to_date)} up to date (--resume)")
@@ -143,12 +157,7 @@ def run_captures(captures: Sequence[Path], out_dir: Path, settings: RunSettings,
                 except Exception as exc:  # noqa: BLE001 - its worker died (KilledWorker)
                     known(CaptureOutcome(futures[future], error=_one_line(exc,
                                                                          futures[future])))
-    return BatchOutcome(
-        run=tuple(c for c in captures if c in outcomes and outcomes[c].ok
-                  and not outcomes[c].run.up_to_date),
-        up_to_date=tuple(c for c in captures if c in outcomes and outcomes[c].ok
-                         and outcomes[c].run.up_to_date),
-        failed=tuple(c for c in captures if c in outcomes and not outcomes[c].ok))
+    return BatchOutcome(tuple(outcomes[c] for c in captures if c in outcomes))
 
 
 def _run_one(capture: Path, out_dir: Path, settings: RunSettings, code: str,
