@@ -24,7 +24,7 @@ from ..radar.array import AntennaArray, mmwcas_array
 from ..radar.config import RadarConfig
 from ..types import CameraModel, Extrinsics, ObjectTruth, RadarCalibration, Segmentation
 from .atomic import atomic_directory, atomic_save_npy, atomic_write_json
-from .capture import CAPTURE_FORMAT_NAME, CAPTURE_FORMAT_VERSION, validate_json
+from .capture import CAPTURE_FORMAT_NAME, CAPTURE_FORMAT_VERSION, MANIFEST_NAME, validate_json
 from .mmwcas import write_mmwcas
 from .segmentation import write_segmentation
 
@@ -41,10 +41,6 @@ FILE_NAMES = {
     "calibration": "radar_calibration.json",
 }
 """File names inside a bundle (CAPTURE_FORMAT.md, "Capture directory")."""
-
-MANIFEST_NAME = "capture.json"
-"""The bundle's manifest (CAPTURE_FORMAT.md)."""
-
 
 def check_bundle_replaceable(out_dir: str | PathLike) -> Path:
     """Check, before any work, that writing a bundle to ``out_dir`` loses nothing.

@@ -36,6 +36,9 @@ from .segmentation import read_segmentation
 __all__ = ["load_capture", "read_truth", "read_mono_depth", "read_lidar", "NpyFrames",
            "load_schema", "validate_json", "read_json_document"]
 
+MANIFEST_NAME = "capture.json"
+"""The file name of a bundle's manifest (CAPTURE_FORMAT.md, "Capture directory")."""
+
 CAPTURE_FORMAT_NAME = "metamoran.capture"
 """``format`` of ``capture.json`` (CAPTURE_FORMAT.md)."""
 
@@ -524,7 +527,7 @@ def load_capture(path: str | PathLike, *, truth: bool = True) -> Capture:
     cascade's is lambda/2 at 76.8 GHz, REFERENCE.md §1).
     """
     path = Path(path)
-    manifest = path / "capture.json" if path.is_dir() else path
+    manifest = path / MANIFEST_NAME if path.is_dir() else path
     if not manifest.is_file():
         raise InputError(manifest, "capture manifest", expected="capture.json",
                          found=f"missing{_what_the_folder_is(path)}")

@@ -61,10 +61,10 @@ def is_up_to_date(capture: Path, out_dir: Path, settings: RunSettings, code: str
 def _manifest_frame(capture: Path) -> int | None:
     """``radar.frame`` of the capture's ``capture.json`` (its default when absent), or
     None when the manifest cannot be read (the run then says why)."""
-    from ..io.capture import DEFAULT_FRAME_INDEX
+    from ..io.capture import DEFAULT_FRAME_INDEX, MANIFEST_NAME
 
     try:
-        radar = json.loads((capture / "capture.json").read_text())["radar"]
+        radar = json.loads((capture / MANIFEST_NAME).read_text())["radar"]
         return int(radar.get("frame", DEFAULT_FRAME_INDEX))
     except (OSError, ValueError, TypeError, KeyError, AttributeError):
         return None

@@ -20,6 +20,7 @@ from PIL import Image
 
 from ..errors import InputError
 from ..io.atomic import atomic_save_npy, atomic_write_json
+from ..io.capture import MANIFEST_NAME
 from ..types import Segmentation
 from .base import DepthEstimator, Segmenter, check_depth_map
 
@@ -30,7 +31,6 @@ __all__ = [
     "estimate_capture_depth",
 ]
 
-MANIFEST_NAME = "capture.json"
 _DEFAULT_FILES = {"segmentation": "segmentation.json", "mono_depth": "mono_depth.npy"}
 _EIGHT_BIT_MODES = ("RGB", "RGBA", "L", "P", "LA")
 _T = TypeVar("_T")
