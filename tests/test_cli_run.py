@@ -150,7 +150,8 @@ def test_usage_errors_are_one_line(tmp_path, capsys):
     assert "(see metamoran run --help)" in err[0]
 
 
-def test_sigterm_while_writing_removes_the_temporary_output(bundle, tmp_path, monkeypatch):
+def test_sigterm_while_writing_removes_the_temporary_output(bundle, tmp_path, monkeypatch,
+                                                             capsys):
     import os
     import signal
 
@@ -166,9 +167,9 @@ def test_sigterm_while_writing_removes_the_temporary_output(bundle, tmp_path, mo
 
     monkeypatch.setattr(result_module, "write_result", killed)
     before = signal.getsignal(signal.SIGTERM)
-    with pytest.raises(SystemExit) as exit_info:
-        main(["run", str(path), "--out", str(out), "--no-figures", "--objects", "1"])
-    assert exit_info.value.code == 128 + signal.SIGTERM
+    status = main(["run", str(path), "--out", str(out), "--no-figures", "--objects", "1"])
+    assert status == 128 + signal.SIGTERM
+    assert capsys.readouterr().err.splitlines()[-1] == "metamoran: terminated"
     assert (out / "result.json").read_text() == "previous"
     assert sorted(p.name for p in tmp_path.iterdir()) == ["o"]
     assert signal.getsignal(signal.SIGTERM) is before

@@ -7,9 +7,11 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from distributed.scheduler import KilledWorker
 
 from metamoran.eval.metrics import error_summary, modified_hausdorff_m
 from metamoran.eval.runner import cache_key, run_scenes
+from metamoran.parallel import finished_in_turn, task_failure
 
 HERE = Path(__file__).resolve().parent
 
@@ -72,6 +74,29 @@ def test_run_scenes_on_local_cluster_records_failures_and_caches(tmp_path):
     calls = _calls(markers)
     assert calls == {0: 1, 1: 1, 2: 2, 3: 1}  # only the failed scene ran again
     assert cache_key(specs[0], "v1") != cache_key(specs[0], "v2")
+
+
+def test_a_scene_that_kills_its_worker_fails_alone_once_and_quietly(tmp_path, capfd):
+    sys.path.insert(0, str(HERE))
+    from eval_support.tasks import dying_evaluate
+
+    markers = tmp_path / "markers"
+    markers.mkdir()
+    specs = _specs(markers, 4, sleep_s=0.2)
+    specs[1]["die"] = True
+    outcomes = run_scenes(specs, dying_evaluate, tmp_path / "cache", workers=2,
+                          progress=False, version="v1")
+    assert [o.ok for o in outcomes] == [True, False, True, True]
+    assert outcomes[1].error == task_failure(KilledWorker("t", None, 0))
+    assert "out-of-memory" in outcomes[1].error
+    assert _calls(markers) == {0: 1, 1: 1, 2: 1, 3: 1}  # not retried, none run again
+    # no log line or traceback of the dead or the restarted worker, or of the close
+    assert capfd.readouterr().err == ""
+
+
+def test_finished_in_turn_rejects_no_task_in_flight():
+    with pytest.raises(ValueError, match="in_flight must be at least 1, got 0"):
+        next(finished_in_turn(None, print, [("a", ())], in_flight=0))
 
 
 def test_run_resumes_after_the_driver_is_killed(tmp_path):

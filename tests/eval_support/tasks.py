@@ -31,3 +31,13 @@ def thread_settings(spec: dict) -> dict:
             "malloc_trim_threshold": os.environ.get("MALLOC_TRIM_THRESHOLD_"),
             "pool_threads": pools, "index": spec["index"],
             "sigint": signal.getsignal(signal.SIGINT) == signal.SIG_IGN}
+
+
+def dying_evaluate(spec: dict) -> dict:
+    """:func:`counting_evaluate`, except that a spec with ``"die"`` ends its worker
+    process the way the out-of-memory killer does: at once, with no Python cleanup."""
+    if spec.get("die"):
+        marker = Path(spec["marker_dir"]) / f"{spec['index']}.{os.getpid()}.{time.time_ns()}"
+        marker.write_text("called")
+        os._exit(137)
+    return counting_evaluate(spec)

@@ -49,7 +49,9 @@ def main(argv: list[str] | None = None) -> int:
     """Entry point: run the CLI, turning bad input into a one-line error.
 
     SIGTERM is turned into an exit like Ctrl-C's, so that temporary outputs are removed
-    on the way out (:mod:`metamoran.io.atomic`); the previous handler is restored after.
+    on the way out (:mod:`metamoran.io.atomic`): one line, ``metamoran: terminated``,
+    and exit status 143 (128 + 15, the shell's convention); the previous handler is
+    restored after.
     """
     previous = _exit_on_sigterm()
     try:
@@ -63,6 +65,9 @@ def main(argv: list[str] | None = None) -> int:
     except click.exceptions.Abort:
         click.echo("metamoran: aborted", err=True)
         return 130
+    except _Terminated as exc:
+        click.echo("metamoran: terminated", err=True)
+        return exc.code
     except click.UsageError as exc:  # one line, not click's usage block
         command = exc.ctx.command_path if exc.ctx is not None else "metamoran"
         click.echo(f"metamoran: error: {exc.format_message()} (see {command} --help)",
@@ -83,8 +88,13 @@ def main(argv: list[str] | None = None) -> int:
     return 0
 
 
+class _Terminated(SystemExit):
+    """SIGTERM as an exit: a ``SystemExit``, so that no ``except Exception`` of a
+    batch's per-capture error handling takes it for one capture's error."""
+
+
 def _terminated(signum: int, frame) -> None:
-    raise SystemExit(128 + signum)
+    raise _Terminated(128 + signum)
 
 
 def _exit_on_sigterm():

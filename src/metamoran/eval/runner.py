@@ -12,22 +12,18 @@ from __future__ import annotations
 
 import hashlib
 import json
-import logging
 import os
-import signal
-import threading
 import traceback
 from collections.abc import Callable, Sequence
-from contextlib import contextmanager
 from dataclasses import dataclass
 from pathlib import Path
 
 from ..io.atomic import atomic_write_json
 from ..io.run_record import files_digest
+from ..parallel import dask_client, finished_in_turn, single_threaded_blas, task_failure
 
 __all__ = ["SceneOutcome", "code_version", "scene_dependencies", "cache_key", "run_scenes",
-           "dask_client", "SCENE_ENTRY_MODULES", "DATA_FOLDERS", "WORKER_THREAD_ENV",
-           "DASK_MALLOC_OVERRIDES"]
+           "SCENE_ENTRY_MODULES", "DATA_FOLDERS"]
 
 
 @dataclass(frozen=True)
@@ -156,43 +152,6 @@ def cache_key(spec: dict, version: str) -> str:
     return hashlib.sha256(payload.encode()).hexdigest()[:24]
 
 
-WORKER_THREAD_ENV = {"OMP_NUM_THREADS": "1", "OPENBLAS_NUM_THREADS": "1",
-                     "MKL_NUM_THREADS": "1"}
-"""Environment of the local cluster's worker processes: one BLAS/OpenMP thread each, so
-N single-threaded workers use N cores without oversubscribing them (scenes are the
-parallel unit)."""
-
-DASK_MALLOC_OVERRIDES = {"distributed.nanny.pre-spawn-environ.MALLOC_TRIM_THRESHOLD_": None}
-"""Dask settings under which the local cluster is started: its nannies do not set
-``MALLOC_TRIM_THRESHOLD_`` (Dask's default, 65536, meant to hand freed memory back to the
-OS). Setting any of glibc's malloc thresholds turns off glibc's dynamic mmap threshold,
-so every large temporary array of a scene becomes a fresh ``mmap`` whose pages are
-faulted in again: on 4 suite scenes in one process, 30.7 s wall (10.3 s in the kernel,
-2.5 M minor page faults) against 19.0 s (0.9 s, 36 k) with glibc's defaults
-(notes/eval.md, Session 3). The variable is left as the user's environment has it."""
-
-
-def single_threaded_blas():
-    """A context limiting BLAS/OpenMP pools to one thread inside it.
-
-    For workers started elsewhere (``--scheduler``) without :data:`WORKER_THREAD_ENV`,
-    and for ``metamoran run`` in its own process: a BLAS reduction's summation order
-    depends on its thread count, so a capture gives the same bytes whether it runs
-    alone, in a serial batch, on a Dask worker or in the evaluation (measured: one
-    depth-image coordinate 5.5602 against 5.5603 m otherwise). The price on the 2-core
-    machine is small: ``run_pipeline`` on a depth-los capture took a median 12.37 s wall
-    (12.22 s CPU) with one thread against 11.97 s (23.43 s CPU) with two, 3 runs each
-    (notes/io.md, session 17).
-    """
-    try:
-        from threadpoolctl import threadpool_limits
-    except ImportError:  # scikit-learn's dependency; without it rely on the environment
-        from contextlib import nullcontext
-
-        return nullcontext()
-    return threadpool_limits(limits=1)
-
-
 def _evaluate_and_store(
     evaluate: Callable[[dict], dict], spec: dict, cache_path: str
 ) -> dict:
@@ -253,7 +212,6 @@ def run_scenes(
     list of SceneOutcome
         In the order of ``specs``.
     """
-    from dask.distributed import as_completed
     from tqdm import tqdm
 
     cache = Path(cache_dir)
@@ -272,87 +230,21 @@ def run_scenes(
     bar = tqdm(total=len(specs), initial=len(specs) - len(pending), desc="scenes",
                unit="scene", disable=not progress)
     if pending:
-        with dask_client(workers=workers, scheduler=scheduler) as client:
+        n_workers = workers or os.cpu_count() or 1
+        with dask_client(workers=n_workers, scheduler=scheduler) as client:
             if warm_up_spec is not None:
                 client.run(evaluate, warm_up_spec)
-            futures = {
-                client.submit(_evaluate_and_store, evaluate, spec, str(path), pure=False): i
-                for i, spec, path in pending
-            }
-            for future in as_completed(futures):
-                i = futures[future]
-                try:
-                    record = future.result()
-                except Exception as exc:  # worker died, etc.
-                    record = {"ok": False, "result": None, "error": f"{type(exc).__name__}: {exc}"}
+            calls = ((i, (evaluate, spec, str(path))) for i, spec, path in pending)
+            for i, record, error in finished_in_turn(
+                    client, _evaluate_and_store, calls,
+                    in_flight=None if scheduler else n_workers):
+                if error is not None:  # its worker died (KilledWorker), etc.
+                    record = {"ok": False, "result": None, "error": task_failure(error)}
                 outcomes[i] = SceneOutcome(specs[i], record["ok"], record["result"],
                                            record["error"], cached=False)
                 bar.update(1)
     bar.close()
     return [o for o in outcomes if o is not None]
-
-
-@contextmanager
-def dask_client(*, workers: int | None = None, scheduler: str | None = None):
-    """A Dask ``Client``: on ``scheduler``, or on a local cluster of ``workers``
-    single-threaded processes (:data:`WORKER_THREAD_ENV`, default the CPU count),
-    closed (with the cluster) on exit.
-
-    The local cluster has no dashboard (its web server costs start-up time and nobody
-    watches it) and is started under :data:`DASK_MALLOC_OVERRIDES`. Its scheduler still
-    serves health checks over HTTP, on port 8787 or, when another cluster holds that,
-    on a free one; Dask's warning about the latter is not passed on (two batches at
-    once are normal here). Dask's own logs are silenced below CRITICAL, in the workers
-    too: every failure reaches the user through the scene records or the batch's
-    outcomes, a worker's death included (``KilledWorker`` from its future), while what
-    Dask logs is the noise of closing a cluster (tasks cancelled by Ctrl-C, a worker's
-    heartbeat to a scheduler already closed, with its traceback). Ctrl-C reaches the
-    parent only (:func:`_workers_deaf_to_ctrl_c`).
-    """
-    import warnings
-
-    import dask
-    from dask.distributed import Client, LocalCluster
-
-    if scheduler:
-        client, cluster = Client(scheduler), None
-    else:
-        with (dask.config.set(DASK_MALLOC_OVERRIDES), warnings.catch_warnings(),
-              _workers_deaf_to_ctrl_c()):
-            warnings.filterwarnings("ignore", message=r"Port \d+ is already in use",
-                                    category=UserWarning)
-            cluster = LocalCluster(n_workers=workers or os.cpu_count() or 1,
-                                   threads_per_worker=1, processes=True,
-                                   dashboard_address=None, env=WORKER_THREAD_ENV,
-                                   silence_logs=logging.CRITICAL)
-        client = Client(cluster)
-    try:
-        yield client
-    finally:
-        client.close()
-        if cluster is not None:
-            cluster.close()
-
-
-@contextmanager
-def _workers_deaf_to_ctrl_c():
-    """SIGINT ignored while the local workers are spawned, so that they inherit it.
-
-    Ctrl-C signals the terminal's whole process group: each worker process would raise
-    KeyboardInterrupt in its event loop and print a traceback while the parent stops. A
-    process started with SIGINT ignored keeps it ignored (Python and asyncio then
-    install no handler), so only the parent sees Ctrl-C, and it closes the cluster,
-    which ends the workers. Outside the main thread signals cannot be changed, and
-    nothing is done.
-    """
-    if threading.current_thread() is not threading.main_thread():
-        yield
-        return
-    previous = signal.signal(signal.SIGINT, signal.SIG_IGN)
-    try:
-        yield
-    finally:
-        signal.signal(signal.SIGINT, previous)
 
 
 def _read_record(path: Path) -> dict | None:

@@ -144,19 +144,16 @@ def run_captures(captures: Sequence[Path], out_dir: Path, settings: RunSettings,
         for capture, job_out in jobs:
             known(_run_one(capture, job_out, settings, code, out_dirs))
     else:
-        from dask.distributed import as_completed
+        from ..parallel import dask_client, finished_in_turn, task_failure
 
-        from ..eval.runner import dask_client
-
-        with dask_client(workers=min(n_workers, len(jobs))) as client:
-            futures = {client.submit(_run_one, c, o, settings, code, out_dirs, pure=False): c
-                       for c, o in jobs}
-            for future in as_completed(futures):
-                try:
-                    known(future.result())
-                except Exception as exc:  # noqa: BLE001 - its worker died (KilledWorker)
-                    known(CaptureOutcome(futures[future], error=_one_line(exc,
-                                                                         futures[future])))
+        n_workers = min(n_workers, len(jobs))
+        with dask_client(workers=n_workers) as client:
+            calls = ((c, (c, o, settings, code, out_dirs)) for c, o in jobs)
+            for capture, outcome, error in finished_in_turn(client, _run_one, calls,
+                                                            in_flight=n_workers):
+                if error is not None:  # its worker died (KilledWorker)
+                    outcome = CaptureOutcome(capture, error=task_failure(error))
+                known(outcome)
     return BatchOutcome(tuple(outcomes[c] for c in captures if c in outcomes))
 
 

@@ -83,16 +83,16 @@ def run_capture(capture: Path, out_dir: Path, settings: RunSettings, *,
     Notes
     -----
     The pipeline runs under one BLAS thread
-    (:func:`metamoran.eval.runner.single_threaded_blas`): a capture gives the same bytes
+    (:func:`metamoran.parallel.single_threaded_blas`): a capture gives the same bytes
     alone, in a serial batch, on a Dask worker and in the evaluation.
     """
-    from ..eval.runner import single_threaded_blas
     from ..fusion.figures import FIGURE_NAMES, write_figures
     from ..fusion.pipeline import PipelineOptions, run_pipeline
     from ..fusion.result import write_result
     from ..fusion.weak import load_bounds
     from ..io.atomic import atomic_files_into
     from ..io.run_record import RUN_RECORD_NAME, outputs_digests, write_run_record
+    from ..parallel import single_threaded_blas
 
     code = code or code_version()
     if settings.resume and is_up_to_date(capture, out_dir, settings, code, batch_out_dirs):
