@@ -140,10 +140,11 @@ def _close(client, cluster, *, settle: bool) -> None:
     A nanny whose worker died starts a new worker process; closing the cluster while it
     does failed inside Dask (``AssertionError: can only join a started process``, with
     a traceback: in 3 of 5 runs in which a task killed its worker and was retried,
-    Dask's default, measured in session 18). So when ``settle``, the workers are first given up to
-    :data:`_SETTLE_TIMEOUT_S` to be all back. On an exception in flight (Ctrl-C
-    included) the close does not wait, and that same Dask error is not let hide the
-    exception; the worker processes are daemons and end with this process at worst.
+    Dask's default, measured in session 18). So when ``settle``, the workers are first
+    given up to :data:`_SETTLE_TIMEOUT_S` to be all back; on an exception in flight
+    (Ctrl-C included) the close does not wait. Should Dask's error come all the same, it
+    is not let end the run or hide the exception in flight: the work is done, and the
+    worker processes are daemons, which end with this process at the latest.
     """
     if settle and cluster is not None:
         try:
@@ -154,9 +155,8 @@ def _close(client, cluster, *, settle: bool) -> None:
     if cluster is not None:
         try:
             cluster.close()
-        except AssertionError:
-            if settle:
-                raise
+        except AssertionError:  # Dask's race with a restarting worker, above
+            pass
 
 
 @contextmanager
