@@ -179,3 +179,27 @@ def test_unit_tones_contiguous_equal_block_slice():
             assert tones.flags.c_contiguous
             np.testing.assert_array_equal(tones,
                                           expected if delay.ndim == 2 else expected[0])
+
+
+def test_range_spectrum_bands_with_a_reused_twiddle_table_same_bits():
+    """A table from :func:`range_twiddles` passed in (CLEAN keeps one per call) gives the
+    bands computed with the table built inside, to the bit; a table of another length
+    is refused."""
+    from metamoran.fusion.template import range_twiddles
+
+    config = preset("range-60m").with_(n_samples=256, n_loops=1)
+    channels = elevation_zero_channels(mmwcas_array())
+    rng = np.random.default_rng(9)
+    samples = rng.standard_normal((channels.n_channels, 256)) * (1 - 0.25j)
+    centres = round_trip_delays_s(np.array([[2.0, 15.0, 0.0], [5.0, 31.0, 0.0]]), channels)
+    inside = range_spectrum_bands(samples, config, pad=32, centre_delay_s=centres,
+                                  half_width_bins=12)
+    table = range_twiddles(32 * 256)
+    for _ in range(2):  # the table is only read: reusable
+        given = range_spectrum_bands(samples, config, pad=32, centre_delay_s=centres,
+                                     half_width_bins=12, twiddle=table)
+        np.testing.assert_array_equal(given.values, inside.values)
+        np.testing.assert_array_equal(given.start, inside.start)
+    with pytest.raises(ValueError, match="twiddle"):
+        range_spectrum_bands(samples, config, pad=16, centre_delay_s=centres,
+                             half_width_bins=12, twiddle=table)

@@ -51,8 +51,72 @@ def row_medians(samples: np.ndarray, *, overwrite: bool = False) -> np.ndarray:
 
 
 def median(values: np.ndarray) -> float:
-    """``float(np.median(values))`` over all elements, bit for bit (see :func:`row_medians`)."""
-    flat = np.asarray(values).reshape(1, -1)
-    if flat.size == 0:
+    """``float(np.median(values))`` over all elements, bit for bit (see :func:`row_medians`).
+
+    Notes
+    -----
+    The elements are read in their memory order (``ravel(order="K")``: a transposed
+    heatmap is not copied into C order first); the order statistics, hence the
+    median, do not depend on that order. Large even-sized inputs take
+    :func:`_median_by_band`, the same two order statistics selected from a narrow band
+    of values around a sampled estimate instead of partitioning every element; a zero
+    median (where the sign of a zero could depend on the order) and every case the band
+    does not settle are computed as before (C order, :func:`row_medians`).
+    """
+    values = np.asarray(values)
+    if values.size == 0:
         raise ValueError("median of an empty array")
-    return float(row_medians(flat)[0])
+    flat = values.ravel(order="K")
+    if flat.size >= _BAND_MIN_SIZE and flat.size % 2 == 0 and flat.dtype.kind == "f":
+        found = _median_by_band(flat)
+        if found is not None and found != 0:
+            return float(found)
+    return float(row_medians(values.reshape(1, -1))[0])
+
+
+_BAND_MIN_SIZE = 1 << 16
+"""Smallest input :func:`median` selects from a band (below it one partition is cheap)."""
+
+_BAND_SAMPLES = 2048
+"""About this many evenly strided elements estimate where the median lies."""
+
+_BAND_HALF_WIDTH = 96
+"""Sample ranks either side of the sample's middle that bound the band: 4.2 standard
+deviations of the middle's rank (sqrt(2048) / 2 = 22.6), so the band misses the two
+middle order statistics about once in 10^4 inputs (then :func:`median` partitions all)."""
+
+
+def _median_by_band(flat: np.ndarray):
+    """The median of the 1-D even-sized real ``flat`` from a band of its values, or None.
+
+    The band ``[lo, hi]`` is cut at sample ranks ``middle -+ _BAND_HALF_WIDTH`` of a
+    strided sample. With ``below`` elements ``< lo``, the order statistics ``n/2 - 1``
+    and ``n/2`` of ``flat`` are those ``n/2 - 1 - below`` and one more of the band's
+    elements whenever both fall inside it; they are selected there exactly as
+    :func:`row_medians` selects them (one partition, then the minimum of the upper
+    part) and averaged in the input's precision. None when they do not both fall in the
+    band, or when some elements compare neither below, inside nor above (NaN: the median
+    is then NaN, left to the full computation).
+    """
+    n = flat.size
+    half = n // 2
+    step = max(1, n // _BAND_SAMPLES)
+    sample = np.sort(flat[::step])
+    middle = sample.size // 2
+    lo = sample[max(middle - _BAND_HALF_WIDTH, 0)]
+    hi = sample[min(middle + _BAND_HALF_WIDTH, sample.size - 1)]
+    if not lo <= hi:  # NaN among the bounds
+        return None
+    below = int(np.count_nonzero(flat < lo))
+    above = int(np.count_nonzero(flat > hi))
+    if below > half - 1 or above > half - 1:
+        return None
+    inside = (flat >= lo) & (flat <= hi)
+    band = flat[inside]
+    if below + band.size + above != n:  # NaN elements
+        return None
+    k = half - 1 - below
+    band.partition(k)
+    lower = band[k]
+    upper = band[k + 1 :].min()
+    return (lower + upper) / flat.dtype.type(2)

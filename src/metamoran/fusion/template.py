@@ -402,6 +402,7 @@ def range_spectrum_bands(
     centre_delay_s: np.ndarray,
     half_width_bins: int,
     pad: int = 16,
+    twiddle: np.ndarray | None = None,
 ) -> BandedRangeSpectrum:
     """The bins of :func:`range_spectrum` within ``half_width_bins`` of given delays.
 
@@ -416,6 +417,10 @@ def range_spectrum_bands(
     half_width_bins : int
     pad : int, optional
         Zero-padding factor, as :func:`range_spectrum`.
+    twiddle : ndarray, optional
+        :func:`range_twiddles` ``(pad * n_samples)``, for a caller that computes many
+        band sets of one length (CLEAN: one per cycle); computed here when None (the
+        same table: 16384 complex exponentials, ~0.9 ms, saved per reuse).
 
     Returns
     -------
@@ -437,7 +442,10 @@ def range_spectrum_bands(
                                            half_width_bins=half_width_bins, pad=pad)
     n_fft = int(pad) * n_samples
     unique, inverse = np.unique(bins, return_inverse=True)  # bands may overlap
-    twiddle = np.exp(-2j * np.pi * np.arange(n_fft) / n_fft)  # exp(-j 2 pi m / K)
+    if twiddle is None:
+        twiddle = range_twiddles(n_fft)
+    elif twiddle.shape != (n_fft,):
+        raise ValueError(f"twiddle has shape {twiddle.shape}, expected ({n_fft},)")
     phase_index = np.multiply.outer(np.arange(n_samples), unique)
     if n_fft & (n_fft - 1) == 0:
         phase_index &= n_fft - 1  # modulo a power of two
@@ -447,6 +455,12 @@ def range_spectrum_bands(
     values = values[:, inverse.reshape(bins.shape)]  # (C, G, W)
     return BandedRangeSpectrum(np.ascontiguousarray(values.transpose(1, 0, 2)), start,
                                n_fft, config, samples)
+
+
+def range_twiddles(n_fft: int) -> np.ndarray:
+    """``exp(-j 2 pi m / n_fft)`` for ``m = 0 .. n_fft - 1`` (complex128): the table
+    :func:`range_spectrum_bands` reads its DFT twiddles from."""
+    return np.exp(-2j * np.pi * np.arange(n_fft) / n_fft)
 
 
 def bands_of_spectrum(

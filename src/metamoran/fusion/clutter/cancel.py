@@ -167,9 +167,9 @@ def cancel_peaks(
       (:func:`_refinement_reach_bins`): when those bands hold few distinct bins, only
       they are computed of each channel's 32x padded DFT
       (:func:`metamoran.fusion.template.range_spectrum_bands`, one small matrix
-      product per peak instead of a 144 x 16384 FFT; any bin outside the bands is
-      computed exactly on demand), otherwise cut out of the full FFT (no transposed
-      copy), so that the look-ups stay in cache;
+      product per peak instead of a 144 x 16384 FFT, its twiddle table computed once
+      per call; any bin outside the bands is computed exactly on demand), otherwise
+      cut out of the full FFT (no transposed copy), so that the look-ups stay in cache;
     * templates use :func:`metamoran.fusion.template.unit_tones` (2 sqrt(N)
       exponentials per channel instead of N, written C-contiguous so that
       ``np.vdot`` and the in-place scaling need no copy), the cycle's delays in one
@@ -187,6 +187,7 @@ def cancel_peaks(
     result = CleanResult(residual)
     beamformer = heatmap_beamformer(config, channels, element_spacing_m=element_spacing_m,
                                     n_angles=_HEATMAP_ANGLES, n_samples=residual.shape[-1])
+    twiddles: dict[int, np.ndarray] = {}  # the banded spectra's DFT table, once per call
     for cycle in range(max_cycles):
         heatmap = beamformer(residual)
         cells = region(heatmap)
@@ -201,7 +202,7 @@ def cancel_peaks(
         range_step_m = heatmap.range_m[1] - heatmap.range_m[0]
         sin_step = heatmap.sin_azimuth[1] - heatmap.sin_azimuth[0]
         spectrum = _cycle_spectrum(residual, config, channels, start_range_m, start_sin,
-                                   range_step_m, sin_step)
+                                   range_step_m, sin_step, twiddles=twiddles)
         ranges_m, sin_az = _refine_peaks(
             spectrum, config, channels, range_m=start_range_m, sin_azimuth=start_sin,
             range_step_m=range_step_m, sin_step=sin_step,
