@@ -104,9 +104,10 @@ def test_median_by_band_random_sizes_and_layouts():
 
 
 def test_median_by_band_declines_when_the_band_misses():
-    from metamoran.numerics import _median_by_band
+    from metamoran.numerics import _BAND_SAMPLES, _median_by_band
 
     values = np.arange(1 << 17, dtype=np.float64)
-    values[::64] = 1e9  # every sampled element is large: the band lies above the middle
+    step = (values.size // _BAND_SAMPLES) | 1  # the sample's stride
+    values[::step] = 1e9  # every sampled element is large: the band lies above the middle
     assert _median_by_band(values) is None
     assert median(values) == float(np.median(values))

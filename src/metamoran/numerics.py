@@ -78,12 +78,16 @@ _BAND_MIN_SIZE = 1 << 16
 """Smallest input :func:`median` selects from a band (below it one partition is cheap)."""
 
 _BAND_SAMPLES = 2048
-"""About this many evenly strided elements estimate where the median lies."""
+"""About this many evenly strided elements estimate where the median lies. The stride
+is odd, so that on a (1024, U) heatmap read in memory order the sample does not keep
+returning to the same few range bins (a stride of 128 sampled 8 of the 1024 ranges and
+missed the middle on 7 % of the CLEAN heatmaps; an odd one visits every range bin)."""
 
-_BAND_HALF_WIDTH = 96
-"""Sample ranks either side of the sample's middle that bound the band: 4.2 standard
-deviations of the middle's rank (sqrt(2048) / 2 = 22.6), so the band misses the two
-middle order statistics about once in 10^4 inputs (then :func:`median` partitions all)."""
+_BAND_HALF_WIDTH = 128
+"""Sample ranks either side of the sample's middle that bound the band (~12.5 % of the
+elements): 5.7 standard deviations of the middle's rank for a random sample
+(sqrt(2048) / 2 = 22.6), so a miss (then :func:`median` partitions every element) is
+rare; the sample of a heatmap is strided, not random, hence the wide margin."""
 
 
 def _median_by_band(flat: np.ndarray):
@@ -100,7 +104,7 @@ def _median_by_band(flat: np.ndarray):
     """
     n = flat.size
     half = n // 2
-    step = max(1, n // _BAND_SAMPLES)
+    step = max(1, n // _BAND_SAMPLES) | 1  # odd: not in step with a power-of-two axis
     sample = np.sort(flat[::step])
     middle = sample.size // 2
     lo = sample[max(middle - _BAND_HALF_WIDTH, 0)]
