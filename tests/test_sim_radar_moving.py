@@ -222,3 +222,21 @@ def test_if_filter_gain_is_the_raised_cosine_written_out():
     assert np.array_equal(if_filter_gain(inside, sample_rate_hz=fs), np.ones(7))
     assert if_filter_gain(1.2 * fs, sample_rate_hz=fs) == pytest.approx(1e-3)
     assert np.ndim(if_filter_gain(0.1 * fs, sample_rate_hz=fs)) == 0
+
+
+def test_if_filter_gain_outside_passband_is_none_inside_and_the_gain_otherwise():
+    """The moving synthesis skips the product with a gain of exactly 1: the helper says
+    None only when :func:`if_filter_gain` would give all ones, and gives its values
+    otherwise (same bits)."""
+    from metamoran.sim.radar_signal.receiver import _if_filter_gain_outside_passband
+
+    fs = 20e6
+    inside = np.linspace(0.0, 0.85, 300).reshape(3, 100) * fs
+    assert _if_filter_gain_outside_passband(inside, sample_rate_hz=fs) is None
+    assert np.array_equal(if_filter_gain(inside, sample_rate_hz=fs), np.ones((3, 100)))
+    mixed = np.linspace(-0.2, 1.3, 301) * fs
+    got = _if_filter_gain_outside_passband(mixed, sample_rate_hz=fs)
+    assert got is not None
+    assert got.tobytes() == if_filter_gain(mixed, sample_rate_hz=fs).tobytes()
+    assert _if_filter_gain_outside_passband(0.5 * fs, sample_rate_hz=fs) is None
+    assert np.ndim(if_filter_gain(0.5 * fs, sample_rate_hz=fs)) == 0

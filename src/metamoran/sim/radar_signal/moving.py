@@ -16,7 +16,7 @@ from ...radar.config import RadarConfig
 from ..link_budget import LinkBudget, counts_per_sqrt_watt
 from ..scatterers import ScattererSet
 from .paths import _path_amplitude_sqrt_w, _path_geometry
-from .receiver import if_filter_gain
+from .receiver import _if_filter_gain_outside_passband
 from .tones import _sum_tones, _unit_phasor
 
 _AMPLITUDE_NODES = 8
@@ -68,13 +68,21 @@ class _PathMotion:
         t = np.asarray(times_s, float)[None, :, None]
         q0, q1 = self.q0[:, None, columns], self.q1[:, None, columns]
         q2 = self.q2[:, None, :]
-        uniform_distance = np.sqrt(q0 + t * (2.0 * q1 + q2 * t))
+        # sqrt(q0 + t (2 q1 + q2 t)) and (q1 + q2 t) / distance, each operation in the
+        # same order but written into the (K, L, A) result (+ and * commute exactly)
+        q2t = q2 * t
+        uniform_distance = 2.0 * q1 + q2t
+        uniform_distance *= t
+        uniform_distance += q0
+        np.sqrt(uniform_distance, out=uniform_distance)
+        uniform_rate = q1 + q2t
+        uniform_rate /= uniform_distance
         if not len(self._swaying):
-            return uniform_distance, (q1 + q2 * t) / uniform_distance
+            return uniform_distance, uniform_rate
         shape = (len(self._uniform) + len(self._swaying),) + uniform_distance.shape[1:]
         distance, rate = np.empty(shape), np.empty(shape)
         distance[self._uniform] = uniform_distance
-        rate[self._uniform] = (q1 + q2 * t) / uniform_distance
+        rate[self._uniform] = uniform_rate
         offset = (self._swaying_set.positions_at(times_s)[:, :, None, :]
                   - self._antennas_m[columns][None, None])
         distance[self._swaying] = np.linalg.norm(offset, axis=-1)
@@ -219,13 +227,34 @@ def _moving_chirps(
     for i, tx in enumerate(active):
         range_tx, rate_tx = tx_paths.at(chirp_times[i], [tx])
         range_rx, rate_rx = rx_paths.at(chirp_times[i])
-        tau = (range_tx + range_rx) / SPEED_OF_LIGHT_M_PER_S + delay[tx][None, None, :]
-        tau_rate = (rate_tx + rate_rx) / SPEED_OF_LIGHT_M_PER_S
-        omega = (2.0 * np.pi / fs) * (slope * tau + f0 * tau_rate)
-        beta = (2.0 * np.pi * slope / fs**2) * tau_rate
-        amplitude = _unit_phasor(2.0 * np.pi * (f0 * tau - 0.5 * slope * tau**2))
-        amplitude *= path_gain.for_tx(i) * if_filter_gain(omega * (fs / (2.0 * np.pi)),
-                                                       sample_rate_hz=fs)
+        # the same float64 operations in the same order as
+        #   tau = (range_tx + range_rx) / c + delay, tau' = (rate_tx + rate_rx) / c,
+        #   omega = (2 pi / fs) (S tau + f0 tau'), beta = (2 pi S / fs^2) tau',
+        #   phase = 2 pi (f0 tau - S tau^2 / 2),
+        # written in place into the (K, L, R) arrays at() returned (fresh ones; + and *
+        # commute exactly), instead of a new array per operation
+        tau = np.add(range_rx, range_tx, out=range_rx)
+        tau /= SPEED_OF_LIGHT_M_PER_S
+        tau += delay[tx][None, None, :]
+        tau_rate = np.add(rate_rx, rate_tx, out=rate_rx)
+        tau_rate /= SPEED_OF_LIGHT_M_PER_S
+        omega = slope * tau
+        omega += f0 * tau_rate
+        omega *= 2.0 * np.pi / fs
+        beta = tau_rate
+        beta *= 2.0 * np.pi * slope / fs**2  # tau' is not used after this
+        phase = tau**2
+        phase *= 0.5 * slope
+        phase = np.subtract(f0 * tau, phase, out=phase)
+        phase *= 2.0 * np.pi
+        amplitude = _unit_phasor(phase)
+        del phase
+        smooth = path_gain.for_tx(i)
+        passband = _if_filter_gain_outside_passband(omega * (fs / (2.0 * np.pi)),
+                                                    sample_rate_hz=fs)
+        if passband is not None:  # None: a gain of exactly 1, smooth * 1 is smooth
+            smooth = smooth * passband
+        amplitude *= smooth
         amplitude *= weight[:, None, None] * gain[tx][None, None, :]
         if len(few):  # the small groups together, without the row factoring
             k = len(few)

@@ -110,12 +110,23 @@ def if_filter_gain(beat_freq_hz: np.ndarray, *, sample_rate_hz: float) -> np.nda
     only outside the passband, where it differs from 1 (the moving synthesis asks for
     millions of beat frequencies, nearly all inside it).
     """
+    gain = _if_filter_gain_outside_passband(beat_freq_hz, sample_rate_hz=sample_rate_hz)
+    if gain is None:
+        return np.ones(np.shape(beat_freq_hz))[()]
+    return gain
+
+
+def _if_filter_gain_outside_passband(beat_freq_hz: np.ndarray, *,
+                                     sample_rate_hz: float) -> np.ndarray | None:
+    """:func:`if_filter_gain`, or None when every beat frequency is inside the passband
+    (the gain is then exactly 1 everywhere: a caller multiplying by it can skip the
+    product, which leaves every value unchanged)."""
     f = np.asarray(beat_freq_hz, float) / sample_rate_hz
     edge = IF_PASSBAND_FRACTION
-    gain = np.ones(f.shape)
     outside = (f >= edge) | (f < 0)  # inside the passband the formula below is exactly 1
     if not outside.any():
-        return gain[()]
+        return None
+    gain = np.ones(f.shape)
     f = f[outside]
     transition = np.clip((f - edge) / (1.0 - edge), 0.0, 1.0)
     attenuation_db = IF_STOPBAND_ATTENUATION_DB * 0.5 * (1.0 - np.cos(np.pi * transition))
