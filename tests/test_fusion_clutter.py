@@ -224,6 +224,11 @@ def test_select_peaks_in_region_equals_literal(density):
     levels = [np.asarray(scale), np.full((96, 1), scale), np.full(64, scale),
               scale * rng.uniform(0.5, 1.5, size=(96, 64)),
               np.where(np.arange(96)[:, None] % 3 == 0, scale, np.inf),
+              np.where((np.arange(96)[:, None] > 8) & (np.arange(96)[:, None] < 14),
+                       scale, np.inf),  # a known reflector's few finite rows (plateau)
+              np.where(np.arange(96)[:, None] % 5 == 0, np.nan, np.inf) + np.zeros((1, 64)),
+              np.where(np.arange(96)[:, None] % 4 == 0, scale, np.inf)
+              * rng.uniform(0.5, 1.5, size=(96, 64)),
               scale * rng.uniform(0.5, 1.5, size=(1, 64))]
     for cells in (rng.uniform(size=64) > 0.2, np.arange(64) < 10, np.zeros(64, bool)):
         for level in levels:

@@ -26,7 +26,10 @@ def _select_peaks_in_region(
     outside the region are never candidates, so the quotient (elementwise, the same
     values) is computed on the region's columns only and the candidates mapped back to
     their columns, in the same row-major order, for :func:`_local_maxima_chosen`
-    (``test_select_peaks_in_region_equals_literal``).
+    (``test_select_peaks_in_region_equals_literal``). With per-row levels, rows whose
+    level is +inf or NaN on every region column are left out as well: there the
+    quotient is 0 or NaN (``inf / inf``), never above 1 (a known reflector's threshold
+    is finite only on its few depth rows).
     """
     magnitude = heatmap.magnitude
     columns = np.flatnonzero(cells)
@@ -37,8 +40,18 @@ def _select_peaks_in_region(
         level = level.reshape((1,) * (2 - level.ndim) + level.shape)
     if level.shape[1] != 1:  # per-column levels: the region's columns
         level = level[:, columns]
-    candidate = magnitude[:, columns] / level > 1
-    r_idx, column_idx = np.nonzero(candidate)
+    rows = None
+    if level.shape[0] != 1:  # per-row levels: rows at +inf (or NaN) hold no candidate
+        live = np.isfinite(level).any(axis=1)
+        if not live.all():
+            rows = np.flatnonzero(live)
+    if rows is None:
+        candidate = magnitude[:, columns] / level > 1
+        r_idx, column_idx = np.nonzero(candidate)
+    else:
+        candidate = magnitude[np.ix_(rows, columns)] / level[rows] > 1
+        r_idx, column_idx = np.nonzero(candidate)
+        r_idx = rows[r_idx]  # increasing: the same row-major order
     if r_idx.size == 0:
         return []
     return _local_maxima_chosen(magnitude, r_idx, columns[column_idx], k, dynamic_range_db)
