@@ -102,3 +102,19 @@ def test_report_only_refuses_the_options_of_a_run_and_only_names_the_scenarios(
     err = capsys.readouterr().err.strip()
     assert "no scene of nothing-like-it (the scenes' scenarios: depth-los, depth-plos, " in err
     assert "\n" not in err
+
+
+def test_eval_workers_with_a_scheduler_or_a_malformed_scheduler_is_a_one_line_error(
+        tmp_path, capsys):
+    out = tmp_path / "out"
+    assert main(["eval", "--suite", "paper", "--limit", "1", "--out", str(out),
+                 "--workers", "2", "--scheduler", "tcp://127.0.0.1:1"]) == 2
+    assert capsys.readouterr().err.strip() == (
+        "metamoran: error: --workers and --scheduler exclude each other (--workers sizes "
+        "the local Dask cluster that --scheduler replaces) (see metamoran eval --help)")
+    assert not out.exists()
+    assert main(["eval", "--suite", "paper", "--limit", "1", "--out", str(out),
+                 "--scheduler", "nowhere", "--quiet"]) == 2
+    assert capsys.readouterr().err.strip().splitlines()[-1] == (
+        "metamoran: error: scheduler address (expected a running Dask scheduler at "
+        "tcp://host:port, found nowhere: missing port number in address 'nowhere')")

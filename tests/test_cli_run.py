@@ -209,13 +209,15 @@ def several(bundle, tmp_path_factory):
     return root, _without_timing(single / "result.json")
 
 
-def _run_north_broken_south(several, out, capsys, *, workers):
+def _run_north_broken_south(several, out, capsys, *, workers=None, scheduler=None):
     """Run the batch north, broken, south: exit 2, the two good results as the plain
     run's; what it printed."""
     root, single = several
     captures = [str(root / name) for name in ("north", "broken", "south")]
+    where = (["--workers", str(workers)] if workers is not None else
+             ["--scheduler", scheduler])
     assert main(["run", *captures, "--out", str(out), "--no-figures", "--objects", "1",
-                 "--workers", str(workers)]) == 2
+                 *where]) == 2
     assert sorted(p.name for p in out.iterdir()) == ["north", "south"]
     for name in ("north", "south"):
         assert _without_timing(out / name / "result.json") == single
@@ -261,6 +263,36 @@ def test_several_captures_on_dask_workers_give_the_same_results(several, tmp_pat
     err = captured.err.strip().splitlines()
     assert [line.split(": error: ")[0] for line in err[:-1]] == [str(root / "broken")]
     assert err[-1] == (f"metamoran run: 3 captures: 2 run, 1 failed ({root / 'broken'})")
+
+
+def test_several_captures_on_a_running_scheduler_give_the_same_results(several, tmp_path,
+                                                                      capsys):
+    from dask.distributed import LocalCluster
+
+    root, _ = several
+    with LocalCluster(n_workers=1, threads_per_worker=2, processes=False,
+                      dashboard_address=None) as cluster:
+        captured = _run_north_broken_south(several, tmp_path / "out", capsys,
+                                           scheduler=cluster.scheduler_address)
+    err = captured.err.strip().splitlines()
+    assert [line.split(": error: ")[0] for line in err[:-1]] == [str(root / "broken")]
+    assert err[-1] == (f"metamoran run: 3 captures: 2 run, 1 failed ({root / 'broken'})")
+
+
+def test_workers_with_a_scheduler_and_an_unreachable_scheduler_are_one_line_errors(
+        several, tmp_path, capsys):
+    root, _ = several
+    captures = [str(root / "north"), str(root / "south")]
+    out = tmp_path / "out"
+    assert main(["run", *captures, "--out", str(out), "--workers", "2",
+                 "--scheduler", "tcp://127.0.0.1:1"]) == 2
+    assert capsys.readouterr().err.strip() == (
+        "metamoran: error: --workers and --scheduler exclude each other (--workers sizes "
+        "the local Dask cluster that --scheduler replaces) (see metamoran run --help)")
+    assert main(["run", *captures, "--out", str(out), "--scheduler", "nowhere"]) == 2
+    assert capsys.readouterr().err.strip().splitlines()[-1] == (
+        "metamoran: error: scheduler address (expected a running Dask scheduler at "
+        "tcp://host:port, found nowhere: missing port number in address 'nowhere')")
 
 
 def test_frame_option_picks_the_processed_frame(bundle, several, tmp_path, capsys):

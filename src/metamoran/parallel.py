@@ -110,7 +110,7 @@ def dask_client(*, workers: int | None = None, scheduler: str | None = None):
     from dask.distributed import Client, LocalCluster
 
     if scheduler:
-        client, cluster = Client(scheduler), None
+        client, cluster = _remote_client(scheduler), None
     else:
         with (dask.config.set(LOCAL_CLUSTER_CONFIG), warnings.catch_warnings(),
               _workers_deaf_to_ctrl_c()):
@@ -127,6 +127,27 @@ def dask_client(*, workers: int | None = None, scheduler: str | None = None):
         _close(client, cluster, settle=False)
         raise
     _close(client, cluster, settle=True)
+
+
+def _remote_client(address: str):
+    """A client of the Dask scheduler at ``address``; :class:`~metamoran.errors.InputError`
+    naming the address when there is none to be reached there.
+
+    Dask refuses a malformed address with ``ValueError`` (``foo``: no port), an unknown
+    scheme with a bare ``AssertionError`` (``http://host``), and a scheduler that does not
+    answer with ``OSError`` after its connect timeout (``distributed.comm.timeouts.connect``,
+    30 s by default); each reached the CLI as a traceback or a line that named nothing.
+    """
+    from dask.distributed import Client
+
+    from .errors import InputError
+
+    try:
+        return Client(address)
+    except (OSError, ValueError, AssertionError) as exc:
+        reason = str(exc) or "not an address Dask can connect to"
+        raise InputError(None, "scheduler address", expected="a running Dask scheduler at "
+                         "tcp://host:port", found=f"{address}: {reason}") from None
 
 
 _SETTLE_TIMEOUT_S = 10.0

@@ -61,7 +61,9 @@ def command(suite: str, out_dir: Path, limit: int | None, workers: int | None,
         stratified_subset,
     )
     from ..io.atomic import atomic_write_json
+    from .options import exclusive_workers_and_scheduler
 
+    exclusive_workers_and_scheduler(workers, scheduler)
     outcomes_path = out_dir / "outcomes.json"
     if report_only:
         from ..errors import InputError

@@ -65,3 +65,12 @@ def _option_name(param: click.Parameter | None) -> str:
     if isinstance(param, click.Option):
         return max(param.opts, key=len)
     return param.human_readable_name
+
+
+def exclusive_workers_and_scheduler(workers: int | None, scheduler: str | None) -> None:
+    """Refuse ``--workers`` with ``--scheduler``: the first sizes the local cluster that
+    the second replaces (a remote cluster has the workers it has), so one of the two
+    would be ignored without a word."""
+    if workers is not None and scheduler is not None:
+        raise click.UsageError("--workers and --scheduler exclude each other (--workers "
+                               "sizes the local Dask cluster that --scheduler replaces)")

@@ -13,6 +13,8 @@ from typing import TYPE_CHECKING
 
 import click
 
+from .options import exclusive_workers_and_scheduler
+
 if TYPE_CHECKING:
     from ..runs import CaptureOutcome, CaptureRun
 
@@ -63,12 +65,16 @@ if TYPE_CHECKING:
 @click.option("--workers", default=None, type=click.IntRange(min=1),
               help="With several captures: worker processes of a local Dask cluster "
                    "[default: CPU count; 1 runs them one after another here].")
+@click.option("--scheduler", default=None,
+              help="With several captures: the address of a running Dask scheduler "
+                   "(tcp://host:port) whose workers run them instead; they must see the "
+                   "same paths.")
 def command(captures: tuple[Path, ...], out_dir: Path, object_ids: str | None,
             coherent: bool, no_clutter: bool, no_weak_bounds: bool,
             weak_bounds_path: Path | None, segmenter_dir: Path | None,
             depth_dir: Path | None, radar_only: bool, moving_frames: int,
             frame_index: int | None, no_figures: bool, resume: bool,
-            workers: int | None) -> None:
+            workers: int | None, scheduler: str | None) -> None:
     """Range and image the objects of interest of each CAPTURE; write OUT/result.json.
 
     Progress goes to stderr; the result follows CAPTURE_FORMAT.md ("Result file").
@@ -81,6 +87,7 @@ def command(captures: tuple[Path, ...], out_dir: Path, object_ids: str | None,
     from ..io.atomic import check_output_directory
     from ..runs import RunSettings, run_capture, run_captures
 
+    exclusive_workers_and_scheduler(workers, scheduler)
     ids = None
     if object_ids:
         try:
@@ -101,7 +108,8 @@ def command(captures: tuple[Path, ...], out_dir: Path, object_ids: str | None,
             click.echo(line)
         return
     outcome = run_captures(captures, out_dir, settings, workers=workers,
-                           report=_echo_outcome, vision_progress=_vision_bar)
+                           scheduler=scheduler, report=_echo_outcome,
+                           vision_progress=_vision_bar)
     click.echo(f"metamoran run: {outcome.summary()}", err=True)
     if outcome.failed:
         raise click.exceptions.Exit(2)

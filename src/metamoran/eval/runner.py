@@ -192,7 +192,8 @@ def run_scenes(
         Folder of per-scene result records.
     workers : int, optional
         Worker processes of the ``LocalCluster`` started when ``scheduler`` is not
-        given (one thread and one BLAS thread each, :data:`WORKER_THREAD_ENV`);
+        given (one thread and one BLAS thread each,
+        :data:`metamoran.parallel.WORKER_THREAD_ENV`);
         defaults to the machine's CPU count.
     scheduler : str, optional
         Address of an existing Dask scheduler (``tcp://host:port``).

@@ -69,7 +69,7 @@ class BatchOutcome:
 
 
 def run_captures(captures: Sequence[Path], out_dir: Path, settings: RunSettings, *,
-                 workers: int | None = None,
+                 workers: int | None = None, scheduler: str | None = None,
                  report: Callable[[CaptureOutcome], None] = lambda outcome: None,
                  vision_progress: Callable[[Sequence], Sequence] = lambda items: items,
                  ) -> BatchOutcome:
@@ -87,6 +87,12 @@ def run_captures(captures: Sequence[Path], out_dir: Path, settings: RunSettings,
     workers : int, optional
         More than 1 (default: the CPU count) runs the captures on a local Dask cluster
         of single-threaded processes; 1 runs them one after another here.
+    scheduler : str, optional
+        Address of a running Dask scheduler (``tcp://host:port``) whose workers run the
+        captures instead (``workers`` is then not used). They must see the capture and
+        output folders at the same paths (a shared file system) and have Metamoran
+        installed at the same code version: each run records the driver's
+        (``run.json``).
     report : callable
         Called with each :class:`CaptureOutcome` as it is known (up to date, failed in
         the vision step, finished), so that a long batch can be followed.
@@ -140,17 +146,17 @@ def run_captures(captures: Sequence[Path], out_dir: Path, settings: RunSettings,
                 known(failed)
         jobs = [job for job in jobs if job[0] not in outcomes]
     n_workers = workers or os.cpu_count() or 1
-    if n_workers == 1 or len(jobs) <= 1:
+    if scheduler is None and (n_workers == 1 or len(jobs) <= 1) or not jobs:
         for capture, job_out in jobs:
             known(_run_one(capture, job_out, settings, code, out_dirs))
     else:
         from ..parallel import dask_client, finished_in_turn, task_failure
 
         n_workers = min(n_workers, len(jobs))
-        with dask_client(workers=n_workers) as client:
+        with dask_client(workers=n_workers, scheduler=scheduler) as client:
             calls = ((c, (c, o, settings, code, out_dirs)) for c, o in jobs)
-            for capture, outcome, error in finished_in_turn(client, _run_one, calls,
-                                                            in_flight=n_workers):
+            for capture, outcome, error in finished_in_turn(
+                    client, _run_one, calls, in_flight=None if scheduler else n_workers):
                 if error is not None:  # its worker died (KilledWorker)
                     outcome = CaptureOutcome(capture, error=task_failure(error))
                 known(outcome)
