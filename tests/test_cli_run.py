@@ -279,7 +279,7 @@ def test_several_captures_on_a_running_scheduler_give_the_same_results(several, 
     assert err[-1] == (f"metamoran run: 3 captures: 2 run, 1 failed ({root / 'broken'})")
 
 
-def test_workers_with_a_scheduler_and_an_unreachable_scheduler_are_one_line_errors(
+def test_workers_with_a_scheduler_and_a_malformed_scheduler_are_one_line_errors(
         several, tmp_path, capsys):
     root, _ = several
     captures = [str(root / "north"), str(root / "south")]
