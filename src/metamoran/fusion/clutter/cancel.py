@@ -12,8 +12,14 @@ import numpy as np
 from ...radar.config import RadarConfig
 from ..geometry import AngularSpan
 from ..heatmap import Heatmap, heatmap_beamformer
-from ..template import ChannelSet, round_trip_delays_s, unit_tones
-from .components import _HEATMAP_ANGLES, CleanComponent, CleanResult, point_on_plane
+from ..template import ChannelSet, range_twiddles, round_trip_delays_s, unit_tones
+from .components import (
+    _HEATMAP_ANGLES,
+    _SPECTRUM_PAD,
+    CleanComponent,
+    CleanResult,
+    point_on_plane,
+)
 from .refine import _cycle_spectrum, _refine_peaks
 from .selection import _select_peaks_in_region
 
@@ -187,7 +193,7 @@ def cancel_peaks(
     result = CleanResult(residual)
     beamformer = heatmap_beamformer(config, channels, element_spacing_m=element_spacing_m,
                                     n_angles=_HEATMAP_ANGLES, n_samples=residual.shape[-1])
-    twiddles: dict[int, np.ndarray] = {}  # the banded spectra's DFT table, once per call
+    twiddle = range_twiddles(_SPECTRUM_PAD * residual.shape[-1])  # every cycle's table
     for cycle in range(max_cycles):
         heatmap = beamformer(residual)
         cells = region(heatmap)
@@ -202,7 +208,7 @@ def cancel_peaks(
         range_step_m = heatmap.range_m[1] - heatmap.range_m[0]
         sin_step = heatmap.sin_azimuth[1] - heatmap.sin_azimuth[0]
         spectrum = _cycle_spectrum(residual, config, channels, start_range_m, start_sin,
-                                   range_step_m, sin_step, twiddles=twiddles)
+                                   range_step_m, sin_step, twiddle=twiddle)
         ranges_m, sin_az = _refine_peaks(
             spectrum, config, channels, range_m=start_range_m, sin_azimuth=start_sin,
             range_step_m=range_step_m, sin_step=sin_step,

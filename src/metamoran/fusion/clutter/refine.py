@@ -18,7 +18,6 @@ from ..template import (
     range_spectrum,
     range_spectrum_band_bins,
     range_spectrum_bands,
-    range_twiddles,
     round_trip_delays_s,
 )
 from .components import _SPECTRUM_PAD, point_on_plane
@@ -33,16 +32,15 @@ bands of 1120 distinct bins 55 ms, the 144 x 16384 FFT 31 ms)."""
 def _cycle_spectrum(
     residual: np.ndarray, config: RadarConfig, channels: ChannelSet,
     start_range_m: np.ndarray, start_sin: np.ndarray, range_step_m: float, sin_step: float,
-    *, twiddles: dict[int, np.ndarray] | None = None,
+    *, twiddle: np.ndarray | None = None,
 ) -> RangeSpectrum | BandedRangeSpectrum:
     """The bins of the 32x padded range spectrum the cycle's refinements can reach, one
     band per peak: computed directly when they are few distinct bins, else cut out of
     the full FFT (channel-major, no transposed copy; the look-ups then stay within a
     few kB). Both read the same DFT values as the full spectrum.
 
-    ``twiddles``: a dict the caller keeps for one CLEAN call, holding the
-    :func:`range_twiddles` table of each FFT length once computed (the same table every
-    cycle; it is filled on the first banded cycle)."""
+    ``twiddle``: the :func:`range_twiddles` table of the padded length, which a CLEAN
+    call computes once for all its cycles (None: computed here)."""
     centre_delay_s = round_trip_delays_s(point_on_plane(start_range_m, start_sin), channels)
     half_width_bins = _refinement_reach_bins(config, channels, range_step_m, sin_step)
     n_samples = residual.shape[-1]
@@ -52,12 +50,6 @@ def _cycle_spectrum(
         full = range_spectrum(residual, config, pad=_SPECTRUM_PAD, bin_major=False)
         return bands_of_spectrum(full, residual, centre_delay_s=centre_delay_s,
                                  half_width_bins=half_width_bins)
-    n_fft = _SPECTRUM_PAD * n_samples
-    twiddle = None if twiddles is None else twiddles.get(n_fft)
-    if twiddle is None:
-        twiddle = range_twiddles(n_fft)
-        if twiddles is not None:
-            twiddles[n_fft] = twiddle
     return range_spectrum_bands(residual, config, pad=_SPECTRUM_PAD,
                                 centre_delay_s=centre_delay_s,
                                 half_width_bins=half_width_bins, twiddle=twiddle)
