@@ -265,6 +265,7 @@ def test_several_captures_on_dask_workers_give_the_same_results(several, tmp_pat
     assert err[-1] == (f"metamoran run: 3 captures: 2 run, 1 failed ({root / 'broken'})")
 
 
+@pytest.mark.filterwarnings(r"ignore:Port \d+ is already in use:UserWarning")  # as dask_client
 def test_several_captures_on_a_running_scheduler_give_the_same_results(several, tmp_path,
                                                                       capsys):
     from dask.distributed import LocalCluster
