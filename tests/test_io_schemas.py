@@ -13,7 +13,7 @@ from metamoran.io.capture import load_schema, validate_json
 from metamoran.radar.config import PRESETS
 from metamoran.types import CameraModel, Extrinsics, Instance, ObjectTruth, Segmentation
 
-SCHEMAS = ("capture", "segmentation", "truth", "radar_calibration", "result")
+SCHEMAS = ("capture", "segmentation", "truth", "radar_calibration", "result", "scene")
 CONFIG = PRESETS["ti-default"].with_(n_samples=8, n_loops=1)
 
 CONTRACT_RESULT = {

@@ -105,6 +105,12 @@ def _schema_error(error: jsonschema.ValidationError, path) -> InputError:
                           f"{rule} items", found=f"{len(value)} items")
     if kind in ("const", "enum"):
         return InputError(path, where, expected=short_json(rule), found=short_json(value))
+    if kind == "additionalProperties" and rule is False and isinstance(value, dict):
+        allowed = tuple(error.schema.get("properties", {}))
+        unknown = next(k for k in value if k not in allowed)
+        name = f"{where}.{unknown}" if error.absolute_path else str(unknown)
+        return InputError(path, name, expected="one of the keys " + ", ".join(allowed),
+                          found="an unknown key")
     if kind in ("minimum", "exclusiveMinimum", "maximum", "exclusiveMaximum"):
         sign = {"minimum": ">=", "exclusiveMinimum": ">", "maximum": "<=",
                 "exclusiveMaximum": "<"}[kind]

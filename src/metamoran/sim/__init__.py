@@ -23,9 +23,12 @@ Map of the package (radar side: sim-radar; camera side: sim-camera):
 - :mod:`~metamoran.sim.scenarios` - named, seedable scenes: ``make_scene(name, seed=,
   index=)`` for depth-los, depth-plos, long-range-static, long-range-moving,
   radar-only, reflectivity, orientation.
+- :mod:`~metamoran.sim.scene_file` - scenes placed by hand: ``read_scene_file(path)``
+  (``docs/scene-file.md``, ``schemas/scene.json``) and ``scene_from_spec(spec, seed=)``.
 - :mod:`~metamoran.sim.bundle` - ``simulate_capture(scenario, out_dir, seed=, index=)``
   writes one capture bundle (MMWCAS files + ``*.mmwave.json``, image, segmentation,
   mono depth, lidar, truth) via :mod:`metamoran.io.bundle`.
 
-CLI: ``metamoran simulate SCENARIO --out DIR [--seed N] [--count K] [--frames F]``.
+CLI: ``metamoran simulate (SCENARIO | --scene FILE) --out DIR [--seed N] [--count K]
+[--frames F]``.
 """

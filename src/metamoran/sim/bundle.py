@@ -1,7 +1,9 @@
-"""Simulate one scenario scene as a capture: written as a bundle, or held in memory.
+"""Simulate one scenario scene, or a scene file's, as a capture: written as a bundle, or
+held in memory.
 
 :func:`simulate_products` is the one implementation: it builds the scene
-(:mod:`metamoran.sim.scenarios`), the radar frames (:mod:`metamoran.sim.radar_signal`),
+(:mod:`metamoran.sim.scenarios`, or :mod:`metamoran.sim.scene_file` for a scene placed
+by hand), the radar frames (:mod:`metamoran.sim.radar_signal`),
 the camera render, segmentation and monocular depth (sim-camera's
 :mod:`~metamoran.sim.camera` and :mod:`~metamoran.sim.vision_errors`), a VLP-16 sweep
 (:mod:`~metamoran.sim.lidar`) and the ground truth (:func:`object_truth`).
@@ -31,6 +33,7 @@ from ..types import OBJECT_LABELS, CameraModel, Capture, Extrinsics, ObjectTruth
 from .radar_signal import simulate_scene
 from .scenarios import make_scene, scene_camera, scene_config
 from .scene import Scene, SceneObject
+from .scene_file import SceneSpec, scene_from_spec
 
 __all__ = [
     "simulate_capture",
@@ -183,6 +186,7 @@ class SimulatedProducts:
     Parameters
     ----------
     scenario : str
+        The scenario's name, or the scene file's (:attr:`SceneSpec.name`).
     seed, index : int
         The scene's identity (:func:`metamoran.sim.scenarios.make_scene`).
     config : RadarConfig
@@ -252,7 +256,7 @@ class SimulatedFrames:
 
 
 def simulate_products(
-    scenario: str,
+    scenario: str | SceneSpec,
     *,
     seed: int,
     index: int = 0,
@@ -267,16 +271,18 @@ def simulate_products(
 
     Parameters
     ----------
-    scenario : str
-        A name of :data:`metamoran.sim.scenarios.SCENARIOS`.
+    scenario : str or SceneSpec
+        A name of :data:`metamoran.sim.scenarios.SCENARIOS`, or a scene file
+        (:func:`metamoran.sim.scene_file.read_scene_file`).
     seed : int
         Seed of the scene, noise, camera and vision errors.
     index : int
-        Scene number within the scenario.
+        Scene number within the scenario (for a scene file: another draw of the same
+        placement, its own phases, gait, site clutter and noise).
     camera : bool, optional
         Render the camera image, segmentation and monocular depth. Default: True except
-        for ``radar-only`` (the camera-failure mode of paper Sec. 7.2). The camera model
-        and extrinsics are always given.
+        for ``radar-only`` (the camera-failure mode of paper Sec. 7.2) and a scene file
+        with ``"camera": false``. The camera model and extrinsics are always given.
     image : bool
         With the camera, shade the RGB image too. False: segmentation and monocular
         depth only (identical, :func:`metamoran.sim.camera.render` ``shade``), for
@@ -304,7 +310,7 @@ def simulate_products(
     is ideally calibrated (no channel mismatch).
     """
     n_frames = _checked_n_frames(n_frames)
-    scene = make_scene(scenario, seed=seed, index=index)
+    scene, name, camera_default = _scene_of(scenario, seed=seed, index=index)
     config = scene_config(scene).with_(n_frames=n_frames)
     array = mmwcas_array()
     lost_loops = int(config.n_loops * BAD_FIRST_FRAME_LOOPS)
@@ -313,7 +319,7 @@ def simulate_products(
                           seed=_stream_seed(seed, index, 1),
                           empty_leading_loops=(lost_loops, 0), keep_frames=kept)
     camera_model, extrinsics = scene_camera(scene)
-    use_camera = (scenario != "radar-only") if camera is None else bool(camera)
+    use_camera = camera_default if camera is None else bool(camera)
     shade = bool(image)
     rgb = segmentation = mono_depth = None
     if use_camera:
@@ -332,14 +338,14 @@ def simulate_products(
     truth = tuple(object_truth(scene, o, time_s=frame_mid_s) for o in scene.objects
                   if o.of_interest)
     return SimulatedProducts(
-        scenario=scenario, seed=int(seed), index=int(index), config=config, frames=cube,
+        scenario=name, seed=int(seed), index=int(index), config=config, frames=cube,
         frame_numbers=kept, camera=camera_model, extrinsics=extrinsics, image=rgb,
         segmentation=segmentation, mono_depth_m=mono_depth, lidar_m=lidar_m, truth=truth,
     )
 
 
 def simulate_capture(
-    scenario: str,
+    scenario: str | SceneSpec,
     out_dir: str | PathLike,
     *,
     seed: int,
@@ -352,8 +358,9 @@ def simulate_capture(
 
     Parameters
     ----------
-    scenario : str
-        A name of :data:`metamoran.sim.scenarios.SCENARIOS`.
+    scenario : str or SceneSpec
+        A name of :data:`metamoran.sim.scenarios.SCENARIOS`, or a scene file
+        (:func:`metamoran.sim.scene_file.read_scene_file`).
     out_dir : path-like
         Bundle directory (created atomically; an existing one is replaced when done).
     seed : int
@@ -362,7 +369,8 @@ def simulate_capture(
         Scene number within the scenario.
     camera : bool, optional
         Write the camera image, segmentation and monocular depth. Default: True except
-        for ``radar-only`` (the camera-failure mode of paper Sec. 7.2).
+        for ``radar-only`` (the camera-failure mode of paper Sec. 7.2) and a scene file
+        with ``"camera": false``.
     lidar : bool
         Write the VLP-16 sweep ``lidar.npy``.
     n_frames : int
@@ -396,7 +404,7 @@ def simulate_capture(
 
 
 def simulated_capture(
-    scenario: str,
+    scenario: str | SceneSpec,
     *,
     seed: int,
     index: int = 0,
@@ -436,7 +444,7 @@ def simulated_capture(
     """
     products = simulate_products(scenario, seed=seed, index=index, camera=camera,
                                  image=image, lidar=lidar, frames=frames, n_frames=n_frames)
-    root = Path(f"<simulated {scenario} seed={int(seed)} index={int(index)}>")
+    root = Path(f"<simulated {products.scenario} seed={int(seed)} index={int(index)}>")
     return Capture(
         root=root, config=products.config, array=mmwcas_array(),
         frames=SimulatedFrames(products.frames, products.frame_numbers,
@@ -445,6 +453,14 @@ def simulated_capture(
         extrinsics=products.extrinsics, segmentation=products.segmentation,
         mono_depth_m=products.mono_depth_m, lidar_m=products.lidar_m, truth=products.truth,
     )
+
+
+def _scene_of(scenario: str | SceneSpec, *, seed: int, index: int) -> tuple[Scene, str, bool]:
+    """The scene of a scenario name or a scene file, its name, and whether its camera
+    works by default (not for ``radar-only``, nor for a file saying ``"camera": false``)."""
+    if isinstance(scenario, SceneSpec):
+        return scene_from_spec(scenario, seed=seed, index=index), scenario.name, scenario.camera
+    return make_scene(scenario, seed=seed, index=index), scenario, scenario != "radar-only"
 
 
 def _checked_n_frames(n_frames: int) -> int:

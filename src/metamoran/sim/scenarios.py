@@ -207,12 +207,22 @@ def _blocks_line(position_xy: np.ndarray, radius_m: float, target_xy: np.ndarray
 
 
 class _SceneBuilder:
-    """Collects objects with unique ids and keeps clutter out of the target's LOS."""
+    """Collects objects with unique ids and keeps clutter out of the targets' LOS.
+
+    ``target_xy``: the ground position (x, y) of the target, or an (N, 2) array of
+    several (a scene file's objects of interest), or None (nothing to keep clear).
+    """
 
     def __init__(self, lam: float, rng: np.random.Generator, target_xy: np.ndarray | None):
         self.lam, self.rng, self.target_xy = lam, rng, target_xy
         self.objects: list[SceneObject] = []
         self.next_id = 1
+
+    def _targets_xy(self) -> np.ndarray:
+        """(N, 2) ground positions kept clear (N = 0 without a target)."""
+        if self.target_xy is None:
+            return np.zeros((0, 2))
+        return np.atleast_2d(np.asarray(self.target_xy, float))
 
     def take_id(self) -> int:
         self.next_id += 1
@@ -222,16 +232,16 @@ class _SceneBuilder:
         self.objects.append(obj)
 
     def clear_of_target(self, xy: np.ndarray, radius_m: float) -> bool:
-        if self.target_xy is None:
-            return True
-        return not _blocks_line(np.asarray(xy, float), radius_m, self.target_xy, 0.8)
+        return not any(_blocks_line(np.asarray(xy, float), radius_m, target_xy, 0.8)
+                       for target_xy in self._targets_xy())
 
     def lateral_beyond_target(self, x_m: float, *, margin_m: float = 3.0) -> float:
-        """``x_m`` pushed sideways beyond the target when on its side, so a long wall or
-        fence parallel to the line of sight never stands between radar and target."""
-        if self.target_xy is None or np.sign(x_m) != np.sign(self.target_xy[0]):
+        """``x_m`` pushed sideways beyond every target on its side, so a long wall or
+        fence parallel to the line of sight never stands between radar and a target."""
+        same_side = [abs(t[0]) for t in self._targets_xy() if np.sign(x_m) == np.sign(t[0])]
+        if not same_side:
             return float(x_m)
-        return float(np.sign(x_m) * max(abs(x_m), abs(self.target_xy[0]) + margin_m))
+        return float(np.sign(x_m) * max(abs(x_m), max(same_side) + margin_m))
 
     def clutter(self, builder, xy, radius_m: float, **kwargs) -> None:
         if not self.clear_of_target(xy, radius_m):
