@@ -184,3 +184,36 @@ def test_cli_simulates_a_scene_file_and_refuses_both_or_neither(tmp_path, capsys
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and "Traceback" not in err
     assert err.startswith(f"metamoran: error: {bad}: objects[0].end_m (expected present")
+
+
+def test_objects_standing_on_each_other_are_refused(tmp_path):
+    path = _write(tmp_path, _scene(
+        {"kind": "car", "position_m": [0.0, 12.0], "yaw_deg": 90},
+        {"kind": "person", "position_m": [1.0, 14.0]},  # beside the car, 0.95 m clear
+        {"kind": "person", "position_m": [2.0, 12.4]},  # on its bonnet (length along x)
+    ))
+    with pytest.raises(InputError) as info:
+        read_scene_file(path)
+    assert str(info.value) == (f"{path}: objects[2] (person) (expected a footprint clear of "
+                               "the other objects', found it overlaps objects[0] (car))")
+    # a building extends behind its front face: a tree 3 m behind the face stands in it
+    with pytest.raises(InputError, match=r"objects\[1\] \(tree\).*objects\[0\] \(building\)"):
+        read_scene_file(_write(tmp_path, _scene(
+            {"kind": "building", "position_m": [0.0, 40.0]},
+            {"kind": "tree", "position_m": [0.0, 43.0]})))
+    read_scene_file(_write(tmp_path, _scene(  # in front of the face it is fine
+        {"kind": "building", "position_m": [0.0, 40.0]},
+        {"kind": "tree", "position_m": [0.0, 39.0]})))
+
+
+def test_the_site_keeps_off_placed_footprints():
+    from metamoran.sim.scene_file import PlacedObject, footprint_m
+
+    wall = footprint_m(PlacedObject("wall", (-9.0, 5.0), end_m=(-9.0, 60.0)))
+    assert wall[:, 0].min() == pytest.approx(-9.15) and wall[:, 1].max() == pytest.approx(60)
+    builder = _SceneBuilder(0.004, np.random.default_rng(0), None, footprints_m=(wall,))
+    assert not builder.clear_of_target((-8.0, 30.0), 1.0)  # 0.85 m from the wall
+    assert builder.clear_of_target((-7.0, 30.0), 1.0)
+    assert not builder.clear_of_target((-9.0, 61.0), 1.5)  # past its end, 1 m away
+    assert builder.lateral_beyond_target(-8.0) == pytest.approx(-12.15)  # beyond it
+    assert builder.lateral_beyond_target(6.0) == 6.0  # the other side is free

@@ -206,15 +206,30 @@ def _blocks_line(position_xy: np.ndarray, radius_m: float, target_xy: np.ndarray
     return bool(distance < radius_m + clearance_m or near_target)
 
 
+def _distance_to_polygon_m(point_xy: np.ndarray, corners_m: np.ndarray) -> float:
+    """Distance from a point to a convex polygon (corners in order), 0 inside it."""
+    edges = np.roll(corners_m, -1, axis=0) - corners_m
+    offsets = point_xy - corners_m
+    cross = edges[:, 0] * offsets[:, 1] - edges[:, 1] * offsets[:, 0]
+    if np.all(cross >= 0) or np.all(cross <= 0):
+        return 0.0
+    t = np.clip(np.sum(offsets * edges, axis=1) / np.sum(edges * edges, axis=1), 0.0, 1.0)
+    return float(np.min(np.linalg.norm(offsets - t[:, None] * edges, axis=1)))
+
+
 class _SceneBuilder:
     """Collects objects with unique ids and keeps clutter out of the targets' LOS.
 
     ``target_xy``: the ground position (x, y) of the target, or an (N, 2) array of
     several (a scene file's objects of interest), or None (nothing to keep clear).
+    ``footprints_m``: ground footprints, (4, 2) corner arrays, of objects placed by hand
+    (a scene file's) that the site's clutter must not stand on.
     """
 
-    def __init__(self, lam: float, rng: np.random.Generator, target_xy: np.ndarray | None):
+    def __init__(self, lam: float, rng: np.random.Generator, target_xy: np.ndarray | None,
+                 *, footprints_m: tuple[np.ndarray, ...] = ()):
         self.lam, self.rng, self.target_xy = lam, rng, target_xy
+        self.footprints_m = tuple(np.asarray(f, float) for f in footprints_m)
         self.objects: list[SceneObject] = []
         self.next_id = 1
 
@@ -232,13 +247,21 @@ class _SceneBuilder:
         self.objects.append(obj)
 
     def clear_of_target(self, xy: np.ndarray, radius_m: float) -> bool:
-        return not any(_blocks_line(np.asarray(xy, float), radius_m, target_xy, 0.8)
+        """True if a footprint (centre, radius) is off every target's line of sight and
+        off every placed footprint."""
+        xy = np.asarray(xy, float)
+        if any(_distance_to_polygon_m(xy, f) < radius_m for f in self.footprints_m):
+            return False
+        return not any(_blocks_line(xy, radius_m, target_xy, 0.8)
                        for target_xy in self._targets_xy())
 
     def lateral_beyond_target(self, x_m: float, *, margin_m: float = 3.0) -> float:
-        """``x_m`` pushed sideways beyond every target on its side, so a long wall or
-        fence parallel to the line of sight never stands between radar and a target."""
-        same_side = [abs(t[0]) for t in self._targets_xy() if np.sign(x_m) == np.sign(t[0])]
+        """``x_m`` pushed sideways beyond every target (and placed footprint) on its side,
+        so a long wall or fence parallel to the line of sight never stands between radar
+        and a target, nor on a placed object."""
+        sides = [t[0] for t in self._targets_xy()]
+        sides += [x for f in self.footprints_m for x in f[:, 0]]
+        same_side = [abs(x) for x in sides if np.sign(x_m) == np.sign(x)]
         if not same_side:
             return float(x_m)
         return float(np.sign(x_m) * max(abs(x_m), max(same_side) + margin_m))

@@ -41,7 +41,7 @@ from .scenarios import (
 from .scene import Scene
 
 __all__ = ["SCENE_FORMAT_VERSION", "SCENE_KINDS", "PlacedObject", "SceneSpec",
-           "read_scene_file", "scene_from_spec"]
+           "read_scene_file", "scene_from_spec", "footprint_m"]
 
 SCENE_FORMAT_VERSION = 1
 """``scene_format_version`` this reader accepts (``schemas/scene.json``)."""
@@ -163,12 +163,13 @@ def read_scene_file(path: str | PathLike) -> SceneSpec:
         a schema violation, an object placed both ways or neither (``position_m`` or
         ``range_m`` with ``azimuth_deg``), not in front of the radar, an ``end_m`` on a
         kind other than fence or wall (or missing on one), a velocity or size key the
-        kind does not take.
+        kind does not take, or two objects whose footprints overlap (:func:`footprint_m`).
     """
     path = Path(path)
     doc = read_json_document(path, "scene")
     placed = tuple(_placed_object(path, f"objects[{k}]", item)
                    for k, item in enumerate(doc["objects"]))
+    _check_no_overlap(path, placed)
     preset = doc.get("preset") or _preset_covering(placed)
     return SceneSpec(name=doc.get("name") or _folder_safe(path.stem), objects=placed,
                      preset=preset, site=doc.get("site", "open"),
@@ -203,7 +204,8 @@ def scene_from_spec(spec: SceneSpec, *, seed: int, index: int = 0) -> Scene:
     rng = _rng_for(f"scene-file:{spec.name}", seed, index)
     lam = PRESETS[spec.preset].wavelength_m
     targets_xy = np.array([o.position_m for o in spec.objects if o.of_interest], float)
-    builder = _SceneBuilder(lam, rng, targets_xy.reshape(-1, 2) if len(targets_xy) else None)
+    builder = _SceneBuilder(lam, rng, targets_xy.reshape(-1, 2) if len(targets_xy) else None,
+                            footprints_m=tuple(footprint_m(o) for o in spec.objects))
     for placed in spec.objects:
         builder.add(_build_placed(placed, builder.take_id(), lam=lam, rng=rng))
     if spec.site in _SITE_BUILDERS:
@@ -301,6 +303,65 @@ def _folder_safe(stem: str) -> str:
     '_' and '-' become '-'."""
     safe = "".join(c if c.isalnum() or c in "._-" else "-" for c in stem).strip("-.")
     return safe or "scene"
+
+
+def footprint_m(placed: PlacedObject) -> np.ndarray:
+    """The ground footprint of a placed object: (4, 2) corners of a rectangle, in order.
+
+    The rectangle is the object's base as the builders make it: a car's body (its
+    ``length_m`` x ``width_m``), a building's walls (``depth_m`` behind the front face at
+    ``position_m``), a rail car's 3 m-wide body, a cart's 0.9 x 0.55 m basket, a fence's
+    or wall's line (0.1 / 0.3 m thick), and for a person (0.3 x 0.5 m), a stop sign's or
+    lamp post's pole and a tree's trunk, the part standing on the ground (a sign's plate
+    and a tree's crown overhang it).
+    """
+    size = dict(placed.size)
+    position = np.asarray(placed.position_m, float)
+    if placed.kind in _SEGMENT_KINDS:
+        end = np.asarray(placed.end_m, float)
+        span = end - position
+        yaw = float(np.arctan2(span[0], span[1]))
+        along, across = float(np.hypot(*span)), {"fence": 0.1, "wall": 0.3}[placed.kind]
+        centre = (position + end) / 2
+    else:
+        yaw = placed.yaw_rad
+        along, across = {
+            "car": (size.get("length_m", 4.5), size.get("width_m", 1.8)),
+            "person": (0.3, 0.5), "stop sign": (0.06, 0.06), "cart": (0.9, 0.55),
+            "lamp post": (0.2, 0.2), "tree": (0.3, 0.3),
+            "building": (size.get("depth_m", 8.0), size.get("width_m", 20.0)),
+            "train": (size.get("length_m", 25.0), 3.0),
+        }[placed.kind]
+        centre = position
+        if placed.kind == "building":  # position_m is the front face's centre
+            centre = position + along / 2 * np.array([np.sin(yaw), np.cos(yaw)])
+    heading = np.array([np.sin(yaw), np.cos(yaw)])
+    lateral = np.array([heading[1], -heading[0]])
+    return np.array([centre + sa * along / 2 * heading + sb * across / 2 * lateral
+                     for sa, sb in ((1, 1), (1, -1), (-1, -1), (-1, 1))])
+
+
+def _check_no_overlap(path: Path, placed: tuple[PlacedObject, ...]) -> None:
+    """Two placed objects may not stand on each other (their footprints overlap)."""
+    footprints = [footprint_m(o) for o in placed]
+    for j in range(len(placed)):
+        for i in range(j):
+            if _rectangles_overlap(footprints[i], footprints[j]):
+                raise InputError(path, f"objects[{j}] ({placed[j].kind})",
+                                 expected="a footprint clear of the other objects'",
+                                 found=f"it overlaps objects[{i}] ({placed[i].kind})")
+
+
+def _rectangles_overlap(a: np.ndarray, b: np.ndarray) -> bool:
+    """True if two convex quadrilaterals share interior (touching edges do not count):
+    no edge normal of either separates them (separating axis theorem)."""
+    for polygon in (a, b):
+        edges = np.roll(polygon, -1, axis=0) - polygon
+        for axis in np.column_stack([-edges[:, 1], edges[:, 0]]):
+            pa, pb = a @ axis, b @ axis
+            if pa.max() <= pb.min() + 1e-9 or pb.max() <= pa.min() + 1e-9:
+                return False
+    return True
 
 
 # --- building -----------------------------------------------------------------------------
