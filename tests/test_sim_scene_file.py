@@ -14,7 +14,7 @@ from metamoran.fusion.pipeline import run_pipeline
 from metamoran.io.capture import load_capture
 from metamoran.sim.bundle import object_truth, simulate_capture
 from metamoran.sim.scenarios import _SceneBuilder
-from metamoran.sim.scene_file import read_scene_file, scene_from_spec
+from metamoran.sim.scene_file import read_scene_file, scene_file_warnings, scene_from_spec
 
 DOCS_SCENES = Path(__file__).resolve().parents[1] / "docs" / "scenes"
 
@@ -167,12 +167,16 @@ def test_the_documented_example_scenes_read_and_build():
 
 
 def test_cli_simulates_a_scene_file_and_refuses_both_or_neither(tmp_path, capsys):
-    path = _write(tmp_path, _scene({"kind": "stop sign", "position_m": [0.0, 6.0]},
-                                   name="sign", camera=False))
+    path = _write(tmp_path, _scene({"kind": "stop sign", "position_m": [0.0, 18.6]},
+                                   name="sign", camera=False, preset="range-20m"))
     out = tmp_path / "out"
     assert main(["simulate", "--scene", str(path), "--out", str(out), "--seed", "2"]) == 0
     bundle = out / "sign_2_0"
-    assert capsys.readouterr().out.strip() == str(bundle)
+    captured = capsys.readouterr()
+    assert captured.out.strip() == str(bundle)
+    assert captured.err == (f"metamoran simulate: warning: {path}: objects[0] (stop sign): "
+                            "19.0 m away, beyond range-20m's usable 18.8 m; the IF filter "
+                            "attenuates its return\n")
     capture = load_capture(bundle)
     assert capture.image is None and capture.truth[0].label == "stop sign"
     assert main(["simulate", "--out", str(out)]) == 2
@@ -217,3 +221,21 @@ def test_the_site_keeps_off_placed_footprints():
     assert not builder.clear_of_target((-9.0, 61.0), 1.5)  # past its end, 1 m away
     assert builder.lateral_beyond_target(-8.0) == pytest.approx(-12.15)  # beyond it
     assert builder.lateral_beyond_target(6.0) == 6.0  # the other side is free
+
+
+def test_warnings_name_what_the_capture_cannot_show(tmp_path):
+    doc = _scene({"kind": "car", "range_m": 20.0, "azimuth_deg": 45.0},
+                 {"kind": "car", "range_m": 10.0, "azimuth_deg": 30.0},  # partly in view
+                 {"kind": "person", "range_m": 58.0, "azimuth_deg": 0.0},
+                 {"kind": "building", "range_m": 75.0, "azimuth_deg": 5.0},  # clutter
+                 preset="range-60m")
+    spec = read_scene_file(_write(tmp_path, doc))
+    assert scene_file_warnings(spec) == (
+        "objects[0] (car): outside the camera's field of view; the radar sees it, the "
+        "camera does not",
+        "objects[2] (person): 58.3 m away, beyond range-60m's usable 52.3 m; the IF "
+        "filter attenuates its return")
+    blind = read_scene_file(_write(tmp_path, dict(doc, camera=False, preset="range-120m")))
+    assert scene_file_warnings(blind) == ()  # no camera to miss it; in range now
+    for path in DOCS_SCENES.glob("*.json"):
+        assert scene_file_warnings(read_scene_file(path)) == ()

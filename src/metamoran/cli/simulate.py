@@ -51,10 +51,12 @@ def command(scenario: str | None, scene_file: Path | None, out_dir: Path, seed: 
                                "give a SCENARIO or --scene FILE, not both")
     source = scenario
     if scene_file is not None:
-        from ..sim.scene_file import read_scene_file
+        from ..sim.scene_file import read_scene_file, scene_file_warnings
 
         source = read_scene_file(scene_file)
         scenario = source.name
+        for warning in scene_file_warnings(source):
+            click.echo(f"metamoran simulate: warning: {scene_file}: {warning}", err=True)
     bundles = [out_dir / f"{scenario}_{seed}_{index}" for index in range(count)]
     for bundle in bundles:  # all of them before the first is simulated
         check_bundle_replaceable(bundle)

@@ -28,6 +28,7 @@ from ..io.capture import read_json_document
 from ..radar.config import PRESETS
 from . import objects as obj_builders
 from .scenarios import (
+    _USABLE_FRACTION_OF_MAX_RANGE,
     _build,
     _finish,
     _ground_point,
@@ -37,11 +38,12 @@ from .scenarios import (
     _SceneBuilder,
     _target_extent_m,
     preset_for_range,
+    scene_camera,
 )
 from .scene import Scene
 
 __all__ = ["SCENE_FORMAT_VERSION", "SCENE_KINDS", "PlacedObject", "SceneSpec",
-           "read_scene_file", "scene_from_spec", "footprint_m"]
+           "read_scene_file", "scene_from_spec", "scene_file_warnings", "footprint_m"]
 
 SCENE_FORMAT_VERSION = 1
 """``scene_format_version`` this reader accepts (``schemas/scene.json``)."""
@@ -339,6 +341,49 @@ def footprint_m(placed: PlacedObject) -> np.ndarray:
     lateral = np.array([heading[1], -heading[0]])
     return np.array([centre + sa * along / 2 * heading + sb * across / 2 * lateral
                      for sa, sb in ((1, 1), (1, -1), (-1, -1), (-1, 1))])
+
+
+def scene_file_warnings(spec: SceneSpec) -> tuple[str, ...]:
+    """What a scene file asks that its capture cannot show, one line each.
+
+    - With the camera on, an object wholly outside its horizontal field of view (the
+      sim-camera rig, :func:`~metamoran.sim.scenarios.scene_camera`): the radar sees
+      it, but no image, mask or monocular depth will.
+    - An object of interest whose far side lies beyond the preset's usable range (88 %
+      of its maximum, :func:`~metamoran.sim.scenarios.preset_for_range`): the IF
+      filter attenuates its return, as on the real radar.
+
+    Returns
+    -------
+    tuple of str
+        ``objects[k] (kind): ...`` lines, in file order; empty when nothing is amiss.
+    """
+    camera, extrinsics = scene_camera(Scene(objects=()))
+    usable_m = _USABLE_FRACTION_OF_MAX_RANGE * PRESETS[spec.preset].max_range_m
+    warnings = []
+    for k, placed in enumerate(spec.objects):
+        where = f"objects[{k}] ({placed.kind})"
+        if spec.camera and not _in_camera_view(footprint_m(placed), camera, extrinsics):
+            warnings.append(f"{where}: outside the camera's field of view; the radar sees "
+                            "it, the camera does not")
+        far_m = placed.distance_m + (_target_extent_m(placed.kind)
+                                     if placed.kind in _MOVABLE_KINDS else 0.0)
+        if placed.of_interest and far_m > usable_m:
+            warnings.append(f"{where}: {far_m:.1f} m away, beyond {spec.preset}'s usable "
+                            f"{usable_m:.1f} m; the IF filter attenuates its return")
+    return tuple(warnings)
+
+
+def _in_camera_view(corners_m: np.ndarray, camera, extrinsics) -> bool:
+    """True if any footprint corner, or the footprint's centre, projects between the
+    image's left and right edges (a level pinhole: the column depends on x and y only)."""
+    points = np.vstack([corners_m, corners_m.mean(axis=0)])
+    radar = np.column_stack([points, np.zeros(len(points))])
+    cam = extrinsics.radar_to_camera(radar)
+    ahead = cam[:, 2] > 0
+    fx, cx = camera.K[0, 0], camera.K[0, 2]
+    column = fx * cam[ahead, 0] / cam[ahead, 2] + cx
+    return bool(np.any((column >= 0) & (column <= camera.width - 1)))
 
 
 def _check_no_overlap(path: Path, placed: tuple[PlacedObject, ...]) -> None:
