@@ -67,7 +67,6 @@ def scene_from_spec(spec: SceneSpec, *, seed: int, index: int = 0) -> Scene:
                    site=spec.site)
 
 
-
 def _build_placed(placed: PlacedObject, instance_id: int, *, lam: float,
                   rng: np.random.Generator):
     """The :class:`~metamoran.sim.scene.SceneObject` of one placed object."""

@@ -10,9 +10,9 @@ import numpy as np
 
 from ...errors import InputError
 from ...radar.config import PRESETS
-from ..scenarios import _USABLE_FRACTION_OF_MAX_RANGE, _target_extent_m, scene_camera
+from ..scenarios import _USABLE_FRACTION_OF_MAX_RANGE, scene_camera
 from ..scene import Scene
-from .spec import _MOVABLE_KINDS, _SEGMENT_KINDS, PlacedObject, SceneSpec
+from .spec import _SEGMENT_KINDS, PlacedObject, SceneSpec
 
 __all__ = ["footprint_m", "check_no_overlap", "scene_file_warnings"]
 
@@ -76,11 +76,10 @@ def scene_file_warnings(spec: SceneSpec) -> tuple[str, ...]:
         if spec.camera and not _in_camera_view(footprint_m(placed), camera, extrinsics):
             warnings.append(f"{where}: outside the camera's field of view; the radar sees "
                             "it, the camera does not")
-        far_m = placed.distance_m + (_target_extent_m(placed.kind)
-                                     if placed.kind in _MOVABLE_KINDS else 0.0)
-        if placed.of_interest and far_m > usable_m:
-            warnings.append(f"{where}: {far_m:.1f} m away, beyond {spec.preset}'s usable "
-                            f"{usable_m:.1f} m; the IF filter attenuates its return")
+        if placed.of_interest and placed.far_side_m > usable_m:
+            warnings.append(f"{where}: {placed.far_side_m:.1f} m away, beyond "
+                            f"{spec.preset}'s usable {usable_m:.1f} m; the IF filter "
+                            "attenuates its return")
     return tuple(warnings)
 
 

@@ -9,7 +9,7 @@ import numpy as np
 
 from ...errors import InputError
 from ...io.capture import read_json_document
-from ..scenarios import _target_extent_m, preset_for_range
+from ..scenarios import preset_for_range
 from .checks import check_no_overlap
 from .spec import _MOVABLE_KINDS, _SEGMENT_KINDS, _SIZE_KEYS, _YAWED_KINDS, PlacedObject, SceneSpec
 
@@ -122,8 +122,7 @@ def _preset_covering(placed: tuple[PlacedObject, ...]) -> str:
     (every object when none is), as the scenarios choose it: the far side of its
     footprint, 1 m more for a moving one (it moves during the frames)."""
     chosen = [o for o in placed if o.of_interest] or list(placed)
-    far_m = max(o.distance_m + (_target_extent_m(o.kind) if o.kind in _MOVABLE_KINDS else 0.0)
-                + (1.0 if o.moving else 0.0) for o in chosen)
+    far_m = max(o.far_side_m + (1.0 if o.moving else 0.0) for o in chosen)
     return preset_for_range(far_m)
 
 

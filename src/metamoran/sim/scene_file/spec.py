@@ -8,6 +8,8 @@ from pathlib import Path
 
 import numpy as np
 
+from ..scenarios import _target_extent_m
+
 __all__ = ["SCENE_FORMAT_VERSION", "SCENE_KINDS", "PlacedObject", "SceneSpec"]
 
 SCENE_FORMAT_VERSION = 1
@@ -74,6 +76,14 @@ class PlacedObject:
     def moving(self) -> bool:
         """True for a non-zero velocity."""
         return bool(np.hypot(*self.velocity_mps) > 0)
+
+    @property
+    def far_side_m(self) -> float:
+        """How far from the radar the object reaches, metres: :attr:`distance_m`, plus,
+        for a car, person or stop sign, how far its far side lies beyond its centre
+        (:func:`~metamoran.sim.scenarios._target_extent_m`, as the scenarios reckon it)."""
+        extent_m = _target_extent_m(self.kind) if self.kind in _MOVABLE_KINDS else 0.0
+        return self.distance_m + extent_m
 
     @property
     def distance_m(self) -> float:
