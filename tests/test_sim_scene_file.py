@@ -235,6 +235,12 @@ def test_warnings_name_what_the_capture_cannot_show(tmp_path):
         "camera does not",
         "objects[2] (person): 58.3 m away, beyond range-60m's usable 52.3 m; the IF "
         "filter attenuates its return")
+    # the rig's barrel distortion (sim.camera.project_points, as the render uses it)
+    # brings a trunk 5 m away at 32.5 deg into the image, beyond the undistorted 30 deg
+    edge = read_scene_file(_write(tmp_path, _scene(
+        {"kind": "tree", "range_m": 5.0, "azimuth_deg": 32.5},
+        {"kind": "person", "position_m": [0.0, 5.0]})))
+    assert scene_file_warnings(edge) == ()
     blind = read_scene_file(_write(tmp_path, dict(doc, camera=False, preset="range-120m")))
     assert scene_file_warnings(blind) == ()  # no camera to miss it; in range now
     for path in DOCS_SCENES.glob("*.json"):

@@ -84,14 +84,15 @@ def scene_file_warnings(spec: SceneSpec) -> tuple[str, ...]:
 
 
 def _in_camera_view(corners_m: np.ndarray, camera, extrinsics) -> bool:
-    """True if any footprint corner, or the footprint's centre, projects between the
-    image's left and right edges (a level pinhole: the column depends on x and y only)."""
+    """True if any footprint corner, or the footprint's centre, at the radar's height,
+    projects between the image's left and right edges
+    (:func:`metamoran.sim.camera.project_points`, the rig's model with its distortion)."""
+    from ..camera import project_points
+
     points = np.vstack([corners_m, corners_m.mean(axis=0)])
-    radar = np.column_stack([points, np.zeros(len(points))])
-    cam = extrinsics.radar_to_camera(radar)
-    ahead = cam[:, 2] > 0
-    fx, cx = camera.K[0, 0], camera.K[0, 2]
-    column = fx * cam[ahead, 0] / cam[ahead, 2] + cx
+    uv_px, _ = project_points(np.column_stack([points, np.zeros(len(points))]), camera,
+                              extrinsics)
+    column = uv_px[:, 0]  # NaN behind the camera: never in view
     return bool(np.any((column >= 0) & (column <= camera.width - 1)))
 
 
