@@ -103,14 +103,16 @@ def test_without_spread_peaks_changes_nothing_when_every_peak_spreads():
 
 @pytest.mark.slow
 def test_a_person_behind_a_cart_is_ranged_past_the_cart_return_that_spreads_beside_it():
-    """Development scene depth-plos seed 42 index 13 (notes/fusion-accuracy.md, Session 10):
-    without the test the closer-peak rule takes the cart's return, 6 m short."""
+    """Development scene depth-plos seed 43 index 10 (notes/fusion-accuracy.md, Session 10):
+    without the test the cart's return is taken, 4 m short. (Session 10's first scene,
+    seed 42 index 13, is ranged right without it since session 20: the cart, now
+    ordered in front by its ground contact, no longer sends it to the closer peak.)"""
     from dataclasses import replace
 
     from metamoran.fusion.pipeline import PipelineOptions, run_pipeline
     from metamoran.sim.bundle import simulated_capture
 
-    capture = simulated_capture("depth-plos", seed=42, index=13, image=False)
+    capture = simulated_capture("depth-plos", seed=43, index=10, image=False)
     truth = {t.id: t for t in capture.truth}[1]
     options = PipelineOptions(object_ids=(1,))
     (before,) = run_pipeline(capture, options=replace(options, span_concentration=False)).objects

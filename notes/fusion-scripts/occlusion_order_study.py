@@ -1,5 +1,7 @@
 """Occlusion ordering of the target vs each adjacent instance: monocular median vs the
-image's base cue, against the true z-depth (notes/fusion-accuracy.md, Session 9).
+image's base cue (Session 9) and its ground-contact cue, the lowest rows (Session 20),
+against the true z-depth (notes/fusion-accuracy.md). Summaries:
+occlusion_order_summary.py and ground_contact_order_summary.py.
 
 PYTHONPATH=src occlusion_order_study.py OUT.json scenario:seed:i0-i1 ..."""
 import json, sys
@@ -36,6 +38,14 @@ def inside_lines(outer, inner, axis):
             n += 1
     return n
 
+def bottoms(mask):
+    """(lowest row, 90th percentile of the per-column lowest rows), -1 if empty."""
+    if not mask.any():
+        return -1, -1.0
+    cols = np.flatnonzero(mask.any(axis=0))
+    per_col = mask.shape[0] - 1 - np.argmax(mask[::-1, cols], axis=0)
+    return int(per_col.max()), float(np.percentile(per_col, 90))
+
 def med(mask, depth):
     v = depth[mask]; v = v[np.isfinite(v)]
     return float(np.median(v)) if v.size else float("nan")
@@ -54,15 +64,19 @@ for spec in sys.argv[2:]:
         if t is None: continue
         grown = ndimage.binary_dilation(t.mask, iterations=3)
         t_true = med(imap == tid, z); t_mono = med(t.mask, cap.mono_depth_m)
+        tb, tb90 = bottoms(t.mask); tbt, _ = bottoms(imap == tid)
         for o in insts:
             if o.id == tid or not np.any(grown & o.mask): continue
             o_true = med(imap == o.id, z); o_mono = med(o.mask, cap.mono_depth_m)
+            ob, ob90 = bottoms(o.mask); obt, _ = bottoms(imap == o.id)
             rows.append(dict(scene=f"{scen}:{seed}:{idx}", target=t.label, other=o.label, oid=int(o.id),
                              t_true=t_true, o_true=o_true, t_mono=t_mono, o_mono=o_mono,
                              other_under_target=base_columns(t.mask, o.mask),
                              target_under_other=base_columns(o.mask, t.mask),
                              t_cols=int(t.mask.any(axis=0).sum()),
                              o_in_t_v=inside_lines(t.mask, o.mask, 0), o_in_t_h=inside_lines(t.mask, o.mask, 1),
-                             t_in_o_v=inside_lines(o.mask, t.mask, 0), t_in_o_h=inside_lines(o.mask, t.mask, 1)))
+                             t_in_o_v=inside_lines(o.mask, t.mask, 0), t_in_o_h=inside_lines(o.mask, t.mask, 1),
+                             height_px=int(t.mask.shape[0]), t_bottom=tb, o_bottom=ob,
+                             t_bottom90=tb90, o_bottom90=ob90, t_bottom_true=tbt, o_bottom_true=obt))
 json.dump(rows, open(sys.argv[1], "w"))
 print(len(rows))

@@ -18,21 +18,33 @@ from scipy import ndimage
 
 from ..types import CLUTTER_LABELS, OBJECT_LABELS, Instance
 
-__all__ = ["OcclusionAssessment", "assess_occlusion", "candidate_peaks", "choose_peak", "peak_lobe"]
+__all__ = ["GROUND_STANDING_LABELS", "OcclusionAssessment", "assess_occlusion",
+           "candidate_peaks", "choose_peak", "ground_contact_order", "peak_lobe"]
 
 KNOWN_OCCLUDER_LABELS = OBJECT_LABELS + CLUTTER_LABELS
 """Classes the pipeline can range (and so cancel) itself; anything else is unknown."""
+
+GROUND_STANDING_LABELS = ("car", "person", "cart", "bicycle", "motorcycle", "bus", "truck")
+"""Classes whose visible mask reaches the ground they stand on (wheels, feet, a cart's
+legs), so that its lowest pixel is where the object meets the ground unless something
+nearer hides it. A stop sign is not one: a segmenter's stop-sign mask is the plate (COCO's
+class), metres above the ground. Measured on car, person and cart pairs only
+(notes/fusion-accuracy.md, session 20); the other vehicles stand on wheels as a car does."""
 
 
 @dataclass(frozen=True)
 class OcclusionAssessment:
     """What the masks say about an object's visibility.
 
-    ``truncated``: an instance adjacent to the object's mask lies in front of it (its
-    monocular depth is smaller), so the object's mask is cut: the object is behind.
+    ``truncated``: an instance adjacent to the object's mask lies in front of it (by
+    :func:`ground_contact_order` where it decides, else by a smaller monocular depth), so
+    the object's mask is cut: the object is behind.
     ``in_front_of``: adjacent instances the object hides (the object is foreground).
     ``mono_depth_m``: the object's median monocular depth; ``in_front_of_mono_depth_m``:
     that of each instance of ``in_front_of`` (NaN where unknown).
+    ``occluders_within_width``: every instance in front lies between the mask's own
+    leftmost and rightmost columns (the mask goes on on both sides of it), so it hides
+    part of the object's height, not its width: the mask's azimuth span is the object's.
     """
 
     truncated: bool
@@ -42,6 +54,7 @@ class OcclusionAssessment:
     notes: tuple[str, ...] = field(default_factory=tuple)
     mono_depth_m: float = float("nan")
     in_front_of_mono_depth_m: tuple[float, ...] = ()
+    occluders_within_width: bool = False
 
 
 def assess_occlusion(
@@ -51,6 +64,7 @@ def assess_occlusion(
     *,
     adjacency_px: int = 3,
     depth_gap_m: float = 0.3,
+    contact_margin_px: int = 1,
 ) -> OcclusionAssessment:
     """Find instances adjacent to ``target`` and decide which side is in front.
 
@@ -64,30 +78,108 @@ def assess_occlusion(
         Masks closer than this (dilation radius) are adjacent.
     depth_gap_m : float, optional
         Median monocular depths must differ by more than this (and by 3 %) to order
-        the pair; otherwise the pair is not an occlusion.
+        a pair the ground-contact cue does not order; otherwise the pair is not an
+        occlusion.
+    contact_margin_px : int, optional
+        ``margin_px`` of :func:`ground_contact_order`.
 
     Returns
     -------
     OcclusionAssessment
+
+    Notes
+    -----
+    A pair of ground-standing instances is ordered by where they meet the ground
+    (:func:`ground_contact_order`), any other pair by monocular medians. On the 291
+    adjacent ground-standing pairs of the development seeds (depth-los and depth-plos,
+    seeds 41-44) the monocular medians ordered 186 right and 81 wrong, the contact cue
+    243 right and 11 wrong (17 left to the medians); of the carts in front of a car or
+    person, the medians put 28 % behind (notes/fusion-accuracy.md, session 20).
     """
     grown = ndimage.binary_dilation(target.mask, iterations=adjacency_px)
     target_depth = _median_depth(target.mask, mono_depth_m)
     known, unknown, behind, behind_depth, notes = [], [], [], [], []
+    within_width = True
     for other in instances:
         if other.id == target.id or not np.any(grown & other.mask):
             continue
         other_depth = _median_depth(other.mask, mono_depth_m)
-        gap = max(depth_gap_m, 0.03 * target_depth)
-        if other_depth < target_depth - gap:
+        order = ground_contact_order(target, other, margin_px=contact_margin_px)
+        if order == 0:
+            gap = max(depth_gap_m, 0.03 * target_depth)
+            order = (-1 if other_depth < target_depth - gap
+                     else int(other_depth > target_depth + gap))
+            why = f"{other_depth:.1f} m vs {target_depth:.1f} m monocular"
+        else:
+            why = "meets the ground {} in the image".format("lower" if order < 0 else "higher")
+        if order < 0:
             (known if other.label in KNOWN_OCCLUDER_LABELS else unknown).append(other.id)
-            notes.append(f"mask cut by {other.label} {other.id} in front "
-                         f"({other_depth:.1f} m vs {target_depth:.1f} m monocular)")
-        elif other_depth > target_depth + gap:
+            notes.append(f"mask cut by {other.label} {other.id} in front ({why})")
+            within_width &= _within_columns(other.mask & grown, target.mask, adjacency_px)
+        elif order > 0:
             behind.append(other.id)
             behind_depth.append(other_depth)
-    return OcclusionAssessment(bool(known or unknown), tuple(known), tuple(unknown),
+    truncated = bool(known or unknown)
+    return OcclusionAssessment(truncated, tuple(known), tuple(unknown),
                                tuple(behind), tuple(notes), mono_depth_m=target_depth,
-                               in_front_of_mono_depth_m=tuple(behind_depth))
+                               in_front_of_mono_depth_m=tuple(behind_depth),
+                               occluders_within_width=truncated and within_width)
+
+
+def _within_columns(inner: np.ndarray, outer: np.ndarray, margin_px: int) -> bool:
+    """Whether ``outer`` reaches more than ``margin_px`` columns beyond ``inner``'s on
+    both sides (both masks non-empty)."""
+    inner_cols = np.flatnonzero(inner.any(axis=0))
+    outer_cols = np.flatnonzero(outer.any(axis=0))
+    return bool(inner_cols.size and outer_cols.size
+                and outer_cols[0] < inner_cols[0] - margin_px
+                and outer_cols[-1] > inner_cols[-1] + margin_px)
+
+
+def ground_contact_order(target: Instance, other: Instance, *, margin_px: int = 1) -> int:
+    """Which of two ground-standing instances is nearer, from where each meets the ground.
+
+    Parameters
+    ----------
+    target, other : Instance
+    margin_px : int, optional
+        The lowest rows must differ by more than this many pixels (one pixel: the
+        quantisation of the row) to order the pair.
+
+    Returns
+    -------
+    int
+        -1 when ``other`` is in front of ``target``, +1 when it is behind, 0 when the
+        cue does not decide: either label is not in :data:`GROUND_STANDING_LABELS`,
+        either mask reaches the image's lower border (cut there), or the lowest rows
+        differ by ``margin_px`` or less.
+
+    Notes
+    -----
+    A camera above a flat ground images a ground point at depth z at
+    ``v = v_0 + f h / z`` rows below the horizon (h its height), so the nearer of two
+    ground contacts is the lower in the image ("height in the image", a depth cue
+    of its own, Hoiem, Efros & Hebert, IJCV 2008). The lowest visible pixel of the
+    nearer object is its own contact, unless a third instance hides it; that of the
+    farther one is at or above its own contact, which is higher still. Nothing else is
+    assumed: not the camera's height nor its pitch, only that the image is upright and
+    both stand on the same ground.
+    """
+    if target.label not in GROUND_STANDING_LABELS or other.label not in GROUND_STANDING_LABELS:
+        return 0
+    height = target.mask.shape[0]
+    target_row, other_row = _lowest_row(target.mask), _lowest_row(other.mask)
+    if min(target_row, other_row) < 0 or max(target_row, other_row) >= height - 1:
+        return 0
+    if abs(other_row - target_row) <= margin_px:
+        return 0
+    return -1 if other_row > target_row else 1
+
+
+def _lowest_row(mask: np.ndarray) -> int:
+    """Index of the lowest image row holding a pixel of ``mask`` (-1 when empty)."""
+    rows = np.flatnonzero(mask.any(axis=1))
+    return int(rows[-1]) if rows.size else -1
 
 
 def candidate_peaks(

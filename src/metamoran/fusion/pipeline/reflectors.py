@@ -23,6 +23,7 @@ from ..matched_filter import depth_grid, matched_filter
 from ..occlusion import (
     KNOWN_OCCLUDER_LABELS,
     _median_depth,
+    ground_contact_order,
     peak_lobe,
 )
 from ..template import ChannelSet
@@ -87,12 +88,12 @@ def _cancel_known_reflectors(
 
     A reflector is ranged from its contour columns outside the target's span (widened
     by 1 degree; its whole contour when fewer than 3 lie outside), over its own
-    monocular window (:func:`_search_grid`). A reflector behind the target (monocular
-    median depth) is ranged only beyond the target's monocular median depth plus
-    ``_BEHIND_GAP_FRACTION``: inside the target's span the target's main lobe answers
-    for its columns (a building seen within a person's span at 10 m was "ranged" at the
-    person's depth, 10.5 m, and the person cancelled). The relative order of two masks'
-    monocular depths is what the occlusion reasoning trusts too (Sec. 7.1).
+    monocular window (:func:`_search_grid`). A reflector behind the target
+    (:func:`_behind_target`) is ranged only beyond the target's monocular median depth
+    plus ``_BEHIND_GAP_FRACTION``: inside the target's span the target's main lobe
+    answers for its columns (a building seen within a person's span at 10 m was "ranged"
+    at the person's depth, 10.5 m, and the person cancelled). The order is the one the
+    occlusion reasoning trusts too (Sec. 7.1, :func:`assess_occlusion`).
 
     Returns the samples and ``(id, near, far)`` of each reflector ranged and cancelled:
     the depth interval its peaks were cancelled over, metres.
@@ -108,7 +109,8 @@ def _cancel_known_reflectors(
         # only its depth window is needed: a one-bin grid is enough
         occluder_depth = _range_in_own_window(
             capture, samples, channels, contour, options,
-            behind_target=_median_depth(inst.mask, capture.mono_depth_m) > own_depth_m,
+            behind_target=_behind_target(target.instance, inst, own_depth_m,
+                                         _median_depth(inst.mask, capture.mono_depth_m)),
             own_depth_m=own_depth_m, min_window_m=config.range_resolution_m,
             step_m=config.range_resolution_m)
         if occluder_depth is None:
@@ -173,6 +175,15 @@ def _hidden_with_returns_left(occlusion, *, removed: set[int]):
                                                   if k < len(depths)))
 
 
+def _behind_target(target: Instance, inst: Instance, own_depth_m: float,
+                   inst_depth_m: float) -> bool:
+    """Whether ``inst`` stands behind ``target``: by :func:`ground_contact_order` where it
+    decides (as :func:`assess_occlusion` orders the pair), else by the monocular medians
+    ``inst_depth_m > own_depth_m``."""
+    order = ground_contact_order(target, inst)
+    return order > 0 if order else inst_depth_m > own_depth_m
+
+
 def _range_in_own_window(
     capture: Capture, samples: np.ndarray, channels: ChannelSet, contour: Contour,
     options: PipelineOptions, *, behind_target: bool, own_depth_m: float,
@@ -181,7 +192,7 @@ def _range_in_own_window(
     """d* of another instance's ``contour`` over its own monocular window
     (:func:`_search_grid`), or None when the window is narrower than ``min_window_m``.
 
-    An instance behind the target (``behind_target``, by monocular median depth) is
+    An instance behind the target (``behind_target``, :func:`_behind_target`) is
     searched only beyond (1 + ``_BEHIND_GAP_FRACTION``) x the target's monocular median
     depth ``own_depth_m``: inside the target's span the target's main lobe would answer.
     ``step_m``: grid step (:func:`depth_grid`'s default when None).
@@ -258,8 +269,8 @@ def _unknown_instances_ranged(
     and the target would be "explained" away) and over its own monocular window
     (:func:`_search_grid` on its contour). On the target's window instead, which need
     not hold the instance at all (a cart at 1.7 m, a person at 5 m: window 1.9-12 m),
-    its P(d) maximum would be the target's own return. An instance whose monocular
-    median depth is behind the target's is ranged only beyond (1 +
+    its P(d) maximum would be the target's own return. An instance behind the target
+    (:func:`_behind_target`) is ranged only beyond (1 +
     ``_BEHIND_GAP_FRACTION``) x the target's monocular median depth, as
     :func:`_cancel_known_reflectors` does for known reflectors behind it.
 
@@ -294,7 +305,8 @@ def _unknown_instances_ranged(
             continue
         depth_m = _range_in_own_window(
             capture, samples, channels, outside, options,
-            behind_target=inst_depth_m > own_depth_m, own_depth_m=own_depth_m,
+            behind_target=_behind_target(target.instance, inst, own_depth_m, inst_depth_m),
+            own_depth_m=own_depth_m,
             min_window_m=4 * capture.config.range_resolution_m)
         if depth_m is None:
             continue

@@ -19,10 +19,13 @@ from .options import PipelineOptions, _Target
 
 
 def _span_bounds(capture: Capture, target: _Target, occlusion) -> tuple[float, float]:
-    """:func:`span_depth_bounds_m` of the target (its floor only for a whole mask: not cut
-    by an occluder in front, nor by the image's left or right edge)."""
+    """:func:`span_depth_bounds_m` of the target (its floor only for a mask whose width is
+    whole: not cut at a side by an occluder in front, nor by the image's left or right
+    edge; an occluder within the mask's width, as a cart before a car, hides part of its
+    height only, ``OcclusionAssessment.occluders_within_width``)."""
     inst = target.instance
-    whole = not occlusion.truncated and not mask_cut_by_frame(inst.mask)
+    width_cut = occlusion.truncated and not occlusion.occluders_within_width
+    whole = not width_cut and not mask_cut_by_frame(inst.mask)
     return span_depth_bounds_m(inst.label, target.span.width_rad,
                                pixel_rad=1.0 / float(capture.camera.K[0][0]), whole=whole)
 
