@@ -93,8 +93,9 @@ def assess_occlusion(
     (:func:`ground_contact_order`), any other pair by monocular medians. On the 291
     adjacent ground-standing pairs of the development seeds (depth-los and depth-plos,
     seeds 41-44) the monocular medians ordered 186 right and 81 wrong, the contact cue
-    243 right and 11 wrong (17 left to the medians); of the carts in front of a car or
-    person, the medians put 28 % behind (notes/fusion-accuracy.md, session 20).
+    243 right and 11 wrong (17 left to the medians); of the 237 carts beside a car or
+    person (all in front of it), the medians ordered 73 behind it, the cue with the
+    medians where it does not decide 14 (notes/fusion-accuracy.md, session 20).
     """
     grown = ndimage.binary_dilation(target.mask, iterations=adjacency_px)
     target_depth = _median_depth(target.mask, mono_depth_m)
