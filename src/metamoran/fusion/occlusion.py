@@ -42,9 +42,10 @@ class OcclusionAssessment:
     ``in_front_of``: adjacent instances the object hides (the object is foreground).
     ``mono_depth_m``: the object's median monocular depth; ``in_front_of_mono_depth_m``:
     that of each instance of ``in_front_of`` (NaN where unknown).
-    ``occluders_within_width``: every instance in front lies between the mask's own
-    leftmost and rightmost columns (the mask goes on on both sides of it), so it hides
-    part of the object's height, not its width: the mask's azimuth span is the object's.
+    ``occluders_within_width``: where each instance in front borders the mask (its
+    pixels within ``adjacency_px`` of it), it lies between the mask's own leftmost and
+    rightmost columns (the mask goes on on both sides of it), so it hides part of the
+    object's height, not its width: the mask's azimuth span is the object's.
     """
 
     truncated: bool
